@@ -82,6 +82,11 @@ int run(const Args& a) {
   const bool safe = loop.run(g_stop);
   link.stop();
   if (a.jitter_soak_s > 0) print_soak(loop, a.jitter_soak_s);
+  if (lo.clock == ClockMode::Lockstep) {  // what bounds the simulated-time ratio (docs/benchmarks.md)
+    const TimingSummary it = loop.compute_total();
+    std::cerr << "heave-rig: lockstep step (tick + the devices' answer) p50 " << it.p50_us << " us, p99 " << it.p99_us
+              << " us, max " << it.max_us << " us\n";
+  }
   std::cerr << "heave-rig: stopped after " << core.ticks() << " ticks, drive "
             << (core.drive_disabled() ? "disabled" : "ENABLED") << (safe ? "" : " (safe stop timed out)") << "\n";
   return safe && core.drive_disabled() ? 0 : 3;

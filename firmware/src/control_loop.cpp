@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -119,8 +120,12 @@ std::string ControlLoop::setup_realtime() {
 }
 
 void ControlLoop::drain_bus(std::int64_t now_us) noexcept {
-  can_frame f;
-  while (bus_.receive(f)) core_.on_frame(f, now_us);
+  std::array<can_frame, 16> batch;
+  for (;;) {
+    const std::size_t n = bus_.receive_many(batch.data(), batch.size());
+    for (std::size_t i = 0; i < n; ++i) core_.on_frame(batch[i], now_us);
+    if (n < batch.size()) return;  // nothing more was waiting
+  }
 }
 
 void ControlLoop::wait_for_answers() noexcept {
@@ -131,6 +136,7 @@ void ControlLoop::wait_for_answers() noexcept {
     if (left.count() <= 0 || !bus_.wait_readable(left)) return;  // the core counts them as lost
     drain_bus(sim_now_us_);
   }
+  answers_drained_ = true;
 }
 
 void ControlLoop::wait_for_policy(const std::atomic<bool>& stop) noexcept {
@@ -150,10 +156,13 @@ void ControlLoop::wait_for_policy(const std::atomic<bool>& stop) noexcept {
 
 void ControlLoop::tick_and_send() noexcept {
   const std::int64_t now_us = opt_.clock == ClockMode::Lockstep ? sim_now_us_ : mono_ns() / 1000;
-  drain_bus(now_us);
+  // Lockstep: the answers were just read to the end and the devices send nothing unasked, so a
+  // second look would only cost a system call (a tenth of a lockstep tick).
+  if (!answers_drained_) drain_bus(now_us);
+  answers_drained_ = false;
   FrameOutbox out;
   core_.tick(now_us, out);
-  for (const can_frame& f : out) bus_.send(f);
+  bus_.send_many(out.begin(), out.count);  // SYNC + drive command in one burst
   ++iterations_;
   if (opt_.clock == ClockMode::Lockstep) sim_now_us_ += tick_period_ns_ / 1000;
 }

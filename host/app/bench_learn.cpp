@@ -70,6 +70,10 @@ constexpr double kCmaesSigma = 0.05;
 constexpr int kCmaesPopsize = 8;  // CMA-ES' default 4 + ⌊3 ln 5⌋ for N = 5
 double nlopt_step(int index) { return 0.1 * std::pow(2.0, (index - 4) / 2.0); }
 int cmaes_popsize(double s) { return static_cast<int>(std::lround(kCmaesPopsize * s)); }
+// WP's mean step per flap is η σ² ∇r (E[(r − b) z] = σ² ∇r), so at a fixed η a larger σ would also
+// be a larger step. The grid's s must mean the step, as a, α and α_μ do for the peers (whose steps
+// do not grow with c, ν or σ): η = η₀ s / p² keeps the step at η₀ σ₀² s whatever p is.
+double wp_rate(double s, double p) { return kWpRate * s / (p * p); }
 
 }  // namespace
 
@@ -79,7 +83,7 @@ double Hyper::perturb_scale() const { return centre * kScales[index % 3]; }
 std::string Hyper::label(Algo a) const {
   char buf[96];
   const double s = step_scale(), p = perturb_scale();
-  if (is_wp(a)) std::snprintf(buf, sizeof buf, "lr=%g sigma=%g", kWpRate * s, kWpSigma * p);
+  if (is_wp(a)) std::snprintf(buf, sizeof buf, "lr=%g sigma=%g", wp_rate(s, p), kWpSigma * p);
   else if (a == Algo::Spsa) std::snprintf(buf, sizeof buf, "a=%g c=%g", kSpsaA * s, kSpsaC * p);
   else if (a == Algo::Ars) std::snprintf(buf, sizeof buf, "alpha=%g nu=%g", kArsStep * s, kArsNoise * p);
   else if (a == Algo::Pgpe) std::snprintf(buf, sizeof buf, "alpha_mu=%g sigma0=%g", kPgpeRate * s, kPgpeSigma * p);
@@ -109,7 +113,7 @@ class WpAdapter final : public learning::peers::AskTellOptimizer {
   static learning::WeightPerturbationConfig config(const RunSpec& r, const TaskSpec& t) {
     using learning::SamplerKind;
     auto c = learning::WeightPerturbation::thesis_default(t.x0);
-    c.learning_rate = kWpRate * r.hyper.step_scale();
+    c.learning_rate = wp_rate(r.hyper.step_scale(), r.hyper.perturb_scale()) * t.reward_scale;
     c.sigma = kWpSigma * r.hyper.perturb_scale();
     c.lower = t.box.lower;
     c.upper = t.box.upper;
@@ -130,7 +134,7 @@ std::unique_ptr<learning::peers::AskTellOptimizer> make_peer(const RunSpec& r, c
   if (is_wp(r.algo)) return std::make_unique<WpAdapter>(r, t);
   if (r.algo == Algo::Spsa) {
     SpsaConfig c;
-    c.a = kSpsaA * s;
+    c.a = kSpsaA * s * t.reward_scale;  // SPSA's step is proportional to the reward too
     c.c = kSpsaC * p;
     c.A = 0.1 * static_cast<double>(r.budget) / 2.0;  // Spall: ~10 % of the iterations (2 flaps each)
     c.seed = r.seed;

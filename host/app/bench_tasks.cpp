@@ -92,6 +92,16 @@ double next_gaussian(std::uint64_t& state) {
 
 }  // namespace
 
+// Computed once per wing (a few noise-free flaps each).
+double reward_scale_of(TaskKind kind, const Waveform::Params& start, double period_s) {
+  static std::mutex mutex;
+  static std::map<TaskKind, double> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(kind);
+  if (it == cache.end()) it = cache.emplace(kind, demo::learning_rate_scale(wing_of(kind), start, period_s)).first;
+  return it->second;
+}
+
 TaskSpec task_spec(TaskKind kind) {
   TaskSpec s;
   s.kind = kind;
@@ -106,6 +116,7 @@ TaskSpec task_spec(TaskKind kind) {
   for (std::size_t i = 0; i < p.size(); ++i) s.x0[static_cast<Eigen::Index>(i)] = p[i] / peak;
   s.box.lower = Eigen::VectorXd::Constant(s.x0.size(), -1.5);
   s.box.upper = Eigen::VectorXd::Constant(s.x0.size(), 1.5);
+  if (kind != TaskKind::Bowl) s.reward_scale = reward_scale_of(kind, p, s.period_s);
   return s;
 }
 

@@ -33,11 +33,21 @@ bool DeviceEmulator::drop_draw() noexcept {
 void DeviceEmulator::send(Node from, const can_frame& frame) noexcept {
   if (faults_.silent && *faults_.silent == from) return;
   if (drop_draw()) { ++stats_.frames_dropped; return; }
-  if (bus_.send(frame)) ++stats_.frames_sent; else ++stats_.send_failures;
+  if (pending_count_ == pending_.size()) flush();
+  pending_[pending_count_++] = frame;
+}
+
+void DeviceEmulator::flush() noexcept {
+  if (pending_count_ == 0) return;
+  const std::size_t sent = bus_.send_many(pending_.data(), pending_count_);
+  stats_.frames_sent += sent;
+  stats_.send_failures += pending_count_ - sent;
+  pending_count_ = 0;
 }
 
 void DeviceEmulator::boot() noexcept {
   for (Node n : kDevices) send(n, heave::can::encode(heave::can::Heartbeat{n, heave::can::Heartbeat::kBootUp}));
+  flush();
 }
 
 int DeviceEmulator::poll() noexcept {
@@ -64,6 +74,7 @@ void DeviceEmulator::handle(const can_frame& frame) noexcept {
   } else {
     ++stats_.ignored;
   }
+  flush();  // a SYNC's four PDOs leave together: one system call on the emulated bus
 }
 
 void DeviceEmulator::on_sync(std::uint8_t counter) noexcept {

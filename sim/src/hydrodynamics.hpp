@@ -22,18 +22,23 @@ class NormalForceTable {
       const double cd = 1.92 - 1.55 * std::cos((2.04 * a_deg - 9.82) * deg);
       table_[i] = cd * s + cl * std::cos(a);
     }
+    for (int i = 0; i + 1 < kSize; ++i) slope_[i] = table_[i + 1] - table_[i];  // one load less per lookup
   }
+  // Point i and the slope to point i + 1 (for lookups done a vector at a time).
+  double value(int i) const noexcept { return table_[i]; }
+  double slope(int i) const noexcept { return slope_[i]; }
   // s = sin(angle of attack), clamped to [0, 1].
   double operator()(double s) const noexcept {
     const double x = (s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s)) * double(kSize - 1);
     int i = int(x);
     if (i >= kSize - 1) i = kSize - 2;
     const double f = x - double(i);
-    return table_[i] + f * (table_[i + 1] - table_[i]);
+    return table_[i] + f * slope_[i];
   }
 
  private:
   std::array<double, kSize> table_{};
+  std::array<double, kSize> slope_{};
 };
 
 inline const NormalForceTable& normal_force_table() noexcept {

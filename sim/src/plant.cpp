@@ -9,6 +9,7 @@
 // with v_n, v_t the components normal and tangential to the plate. See docs/sim.md.
 #include "heave/sim/plant.hpp"
 
+#include <Eigen/Core>
 #include <cmath>
 
 #include "hydrodynamics.hpp"
@@ -40,18 +41,19 @@ Plant::Plant(const PlantConfig& config) noexcept : config_(config) {
   const WingParams& w = config_.wing_params;
   const double half = 0.5 * w.span_m;
   const double hub = clamp(w.hub_radius_m, 0.0, 0.9 * half);
-  num_strips_ = 6;
-  const double dr = (half - hub) / double(num_strips_);
-  for (int i = 0; i < num_strips_; ++i) {
-    strips_[i].r_m = hub + (double(i) + 0.5) * dr;
-    strips_[i].dr_m = dr;
-    strips_[i].sqrt_r = std::sqrt(strips_[i].r_m);
+  const double dr = (half - hub) / double(kStrips);
+  for (int i = 0; i < kStrips; ++i) {
+    strips_.r_m[i] = hub + (double(i) + 0.5) * dr;
+    strips_.sqrt_r[i] = std::sqrt(strips_.r_m[i]);
+    strips_.arm[i] = 2.0 * strips_.r_m[i] * dr;
+    strips_.span2[i] = 2.0 * dr;
   }
   const double rho = config_.water_density_kgpm3;
   const double wetted = 2.0 * (half - hub);
   added_mass_kg_ = w.added_mass_coeff * rho * kPi * w.chord_m * w.chord_m / 4.0 * wetted;
   yaw_inertia_ = w.yaw_inertia_kgm2 > 0.0 ? w.yaw_inertia_kgm2
                                            : w.mass_kg * w.span_m * w.span_m / 12.0 + 2.0e-3;  // + mount
+  inv_yaw_inertia_ = 1.0 / yaw_inertia_;
   drag_sqrt_coeff_ = 2.0 * 1.328 * std::sqrt(config_.kinematic_viscosity_m2ps / w.chord_m);
   drag_linear_coeff_ = 2.0 * 2.326 * config_.kinematic_viscosity_m2ps / w.chord_m;
   table_ = &detail::normal_force_table();
@@ -95,60 +97,141 @@ void Plant::advance_turbulence(double dt) noexcept {
   turb_ = ou_decay_ * turb_ + ou_gain_ * gaussian();
 }
 
+namespace {
+using Col = Eigen::Array<double, Plant::kStrips, 1>;  // one entry per strip
+constexpr double kIdleSpeed_mps = 1e-9;                // a strip this slow carries no load
+EIGEN_ALWAYS_INLINE Eigen::Map<Col> as_col(std::array<double, Plant::kStrips>& a) noexcept {
+  return Eigen::Map<Col>(a.data());
+}
+
+// implicit_gain per strip, same bits as the scalar. The series branch is the rule at 1 kHz (the
+// first state always, the second up to |v| = 0.8 m/s), so the division is skipped when no strip needs it.
+EIGEN_ALWAYS_INLINE Col implicit_gain(const Col& h) noexcept {
+  Col g = h * (1.0 - h);
+  if (h.maxCoeff() < 0.01) return g;
+  const Col exact = h / (1.0 + h);
+  for (int i = 0; i < Plant::kStrips; ++i) g[i] = h[i] < 0.01 ? g[i] : exact[i];
+  return g;
+}
+
+// Strip by strip, in order: the bits of the scalar loop this replaced.
+EIGEN_ALWAYS_INLINE double ordered_sum(const Col& x) noexcept {
+  double sum = 0.0;
+  for (int i = 0; i < Plant::kStrips; ++i) sum += x[i];
+  return sum;
+}
+
+// 1 / |v|; idle strips (|v| ~ 0, e.g. at rest: rare) get |v| = 1 here and no load in strip_loads.
+EIGEN_ALWAYS_INLINE Col inverse_speed(const Col& speed, bool all_loaded) noexcept {
+  if (all_loaded) return 1.0 / speed;
+  Col safe = speed;
+  for (int i = 0; i < Plant::kStrips; ++i) safe[i] = speed[i] > kIdleSpeed_mps ? safe[i] : 1.0;
+  return 1.0 / safe;
+}
+
+// NormalForceTable::operator() for every strip (same bits), scaling and interpolation vectorised.
+EIGEN_ALWAYS_INLINE Col lookup(const detail::NormalForceTable& table, const Col& sn) noexcept {
+  constexpr int kLast = detail::NormalForceTable::kSize - 1;
+  const Col x = sn.min(1.0) * double(kLast);  // sn >= 0: a magnitude times 1/|v|
+  Col node, value, slope;
+  for (int i = 0; i < Plant::kStrips; ++i) {
+    const int j = std::min(int(x[i]), kLast - 1);
+    node[i] = double(j);
+    value[i] = table.value(j);
+    slope[i] = table.slope(j);
+  }
+  return value + (x - node) * slope;
+}
+}  // namespace
+
+struct Plant::StripVelocity {
+  Col vn, vt, speed, speed2;            // v_n (up +), v_t (toward the leading edge), |v|, |v|^2
+};
+
 // Loads of one half-span doubled. `w_heave` is the heave velocity; the wake states advance by dt.
-Plant::FluidLoads Plant::fluid_loads(double w_heave, double dt, bool advance_wake) noexcept {
+Plant::FluidLoads Plant::fluid_loads(double w_heave, double dt, bool advance) noexcept {
+  const WingParams& wp = config_.wing_params;
+  if (!wp.pitching) {  // psi = 0: v_n = w, v_t = U, no trig
+    if (advance) advance_wake(w_heave, dt);
+    return strip_loads<false>(w_heave, 1.0, 0.0);
+  }
+  const double cos_p = std::cos(pitch_), sin_p = std::sin(pitch_);
+  const double w_plate = w_heave - 0.75 * wp.chord_m * pitchdot_ * cos_p;
+  if (advance) advance_wake(w_plate, dt);
+  return strip_loads<true>(w_plate, cos_p, sin_p);
+}
+
+// Implicit Euler on the two lag states of every strip: stable for any dt.
+void Plant::advance_wake(double w_plate, double dt) noexcept {
+  const double inv_c = 1.0 / config_.wing_params.chord_m;
+  const Col k = 2.0 * (as_col(strips_.speed_mps) + 1e-6) * inv_c * dt;
+  auto wake1 = as_col(strips_.wake1);
+  auto wake2 = as_col(strips_.wake2);
+  wake1 += implicit_gain(k * detail::kWagnerB1) * (w_plate - wake1);
+  wake2 += implicit_gain(k * detail::kWagnerB2) * (w_plate - wake2);
+}
+
+// All strips at once (struct of arrays: the roots and divisions go two or more to an instruction).
+// kPitching = false is the unpitched plate (cos psi = 1, sin psi = 0) with those products dropped.
+template <bool kPitching>
+Plant::FluidLoads Plant::strip_loads(double w_plate, double cos_p, double sin_p) noexcept {
   const WingParams& wp = config_.wing_params;
   const double rho = config_.water_density_kgpm3;
   const double c = wp.chord_m;
   const double q = 0.5 * rho * c;
   const double gust = 1.0 + config_.noise_level * config_.turbulence_rel * turb_;
-  const double cos_p = wp.pitching ? std::cos(pitch_) : 1.0;
-  const double sin_p = wp.pitching ? std::sin(pitch_) : 0.0;
-  const double w_plate = wp.pitching ? w_heave - 0.75 * c * pitchdot_ * cos_p : w_heave;
-  const double a0 = 1.0 - detail::kWagnerA1 - detail::kWagnerA2;
   const double flap_frac = wp.flap_chord_m > 0.0 ? wp.flap_chord_m / c : 0.0;
-  const double sqrt_rate = std::sqrt(std::abs(thetadot_));
-  const double inv_c = 1.0 / c;
+  const double a0 = 1.0 - detail::kWagnerA1 - detail::kWagnerA2;
+  StripVelocity v;
+  const Col U = as_col(strips_.r_m) * thetadot_;
+  const Col wc = a0 * w_plate + detail::kWagnerA1 * as_col(strips_.wake1) + detail::kWagnerA2 * as_col(strips_.wake2);
+  v.speed2 = U * U + wc * wc;
+  v.speed = v.speed2.sqrt();
+  as_col(strips_.speed_mps) = v.speed;
+  v.vn = kPitching ? Col(wc * cos_p - U * sin_p) : wc;
+  v.vt = kPitching ? Col(U * cos_p + wc * sin_p) : U;
+  const bool all_loaded = v.speed.minCoeff() > kIdleSpeed_mps;
+  const Col inv_speed = inverse_speed(v.speed, all_loaded);
+  const Col sn = v.vn.abs() * inv_speed;
+  const Col tab = lookup(*table_, sn);
+  Col dir;
+  for (int i = 0; i < kStrips; ++i) dir[i] = sign(v.vn[i]);
+  // Normal force on the rigid part (the whole chord, or the part ahead of the flap).
+  const Col n_rigid = gust * q * (1.0 - flap_frac) * tab * v.speed2;
+  Col fx = kPitching ? Col(dir * n_rigid * sin_p) : Col::Zero();
+  Col fz = kPitching ? Col(-dir * n_rigid * cos_p) : Col(-dir * n_rigid);
   FluidLoads out;
-  for (int i = 0; i < num_strips_; ++i) {
-    Strip& s = strips_[i];
-    const double U = s.r_m * thetadot_;
-    if (advance_wake) {  // implicit Euler on the two lag states: stable for any dt
-      const double k = 2.0 * (s.speed_mps + 1e-6) * inv_c * dt;
-      s.wake1 += implicit_gain(k * detail::kWagnerB1) * (w_plate - s.wake1);
-      s.wake2 += implicit_gain(k * detail::kWagnerB2) * (w_plate - s.wake2);
-    }
-    const double wc = a0 * w_plate + detail::kWagnerA1 * s.wake1 + detail::kWagnerA2 * s.wake2;
-    const double speed2 = U * U + wc * wc;
-    const double speed = std::sqrt(speed2);
-    s.speed_mps = speed;
-    if (!(speed > 1e-9)) continue;
-    const double vn = wc * cos_p - U * sin_p;  // normal to the plate (up +)
-    const double vt = U * cos_p + wc * sin_p;  // along the plate, toward the leading edge
-    const double inv_speed = 1.0 / speed;
-    const double sn = std::abs(vn) * inv_speed;
-    // Normal force on the rigid part (the whole chord, or the part ahead of the flap).
-    const double n_rigid = gust * q * (1.0 - flap_frac) * (*table_)(sn) * speed2;
-    double fx = sign(vn) * n_rigid * sin_p, fz = -sign(vn) * n_rigid * cos_p;
-    double moment = sign(vn) * n_rigid * c * (0.25 + 0.25 * sn);
-    if (flap_frac > 0.0) add_flap(vn, vt, speed, speed2, gust, fx, fz, out.flap_angle_rad);
-    // Leading-edge suction (vanishes at U = 0: the two edges are alike there) and edgewise drag.
-    const double suction = gust * wp.suction_efficiency * kPi * rho * c * vn * vn * (vt * inv_speed);
-    // Laminar skin friction of both sides with the low-Re correction (Kuo 1953, Imai 1957):
-    // C_f = 1.328 / sqrt(Re) + 2.326 / Re per side, i.e. q v_t (2.656 sqrt(nu/c) sqrt|v_t| + 4.652 nu/c).
-    const double avt = std::abs(vt);
-    // Unpitched, v_t = r * rate: sqrt|v_t| = sqrt(r) sqrt|rate|, one root per step instead of per strip.
-    const double sqrt_avt = wp.pitching ? std::sqrt(avt) : s.sqrt_r * sqrt_rate;
-    const double drag = q * vt * (drag_sqrt_coeff_ * sqrt_avt + drag_linear_coeff_ + wp.base_drag_coeff * avt);
-    fx += (suction - drag) * cos_p;
-    fz += (suction - drag) * sin_p;
-    const double arm = 2.0 * s.r_m * s.dr_m;  // both halves
-    out.thrust_torque_Nm += arm * (fx + drag * cos_p);
-    out.drag_torque_Nm += arm * drag * cos_p;
-    out.force_z_N += 2.0 * s.dr_m * fz;
-    out.pitch_moment_Nm += 2.0 * s.dr_m * moment;
+  if (flap_frac > 0.0) add_flaps(v, gust, fx.data(), fz.data(), out.flap_angle_rad);
+  // Leading-edge suction (vanishes at U = 0: the two edges are alike there) and edgewise drag.
+  const Col suction = gust * wp.suction_efficiency * kPi * rho * c * v.vn * v.vn * (v.vt * inv_speed);
+  // Laminar skin friction of both sides with the low-Re correction (Kuo 1953, Imai 1957):
+  // C_f = 1.328 / sqrt(Re) + 2.326 / Re per side, i.e. q v_t (2.656 sqrt(nu/c) sqrt|v_t| + 4.652 nu/c).
+  const Col avt = v.vt.abs();
+  // Unpitched, v_t = r * rate: sqrt|v_t| = sqrt(r) sqrt|rate|, one root per step instead of per strip.
+  const Col sqrt_avt = kPitching ? Col(avt.sqrt()) : Col(as_col(strips_.sqrt_r) * std::sqrt(std::abs(thetadot_)));
+  const Col drag_coeff = drag_sqrt_coeff_ * sqrt_avt + drag_linear_coeff_ + wp.base_drag_coeff * avt;
+  const Col drag = q * v.vt * drag_coeff;
+  const Col thrust = kPitching ? Col(fx + (suction - drag) * cos_p + drag * cos_p) : Col(fx + (suction - drag) + drag);
+  Col thrust_c = as_col(strips_.arm) * thrust;
+  Col drag_c = kPitching ? Col(as_col(strips_.arm) * drag * cos_p) : Col(as_col(strips_.arm) * drag);
+  Col fz_c = as_col(strips_.span2) * (kPitching ? Col(fz + (suction - drag) * sin_p) : fz);
+  Col moment_c = kPitching ? Col(as_col(strips_.span2) * (dir * n_rigid * c * (0.25 + 0.25 * sn))) : Col();
+  for (int i = 0; !all_loaded && i < kStrips; ++i) {  // adding 0 for an idle strip = skipping it
+    if (!(v.speed[i] > kIdleSpeed_mps)) thrust_c[i] = drag_c[i] = fz_c[i] = moment_c[i] = 0.0;
   }
+  out.thrust_torque_Nm = ordered_sum(thrust_c);
+  out.drag_torque_Nm = ordered_sum(drag_c);
+  out.force_z_N = ordered_sum(fz_c);
+  // Centre of pressure x_cp = c (0.25 + 0.25 sin alpha) behind the leading edge.
+  if constexpr (kPitching) out.pitch_moment_Nm = ordered_sum(moment_c);
   return out;
+}
+
+void Plant::add_flaps(const StripVelocity& v, double gust, double* fx, double* fz, double& flap_angle) noexcept {
+  for (int i = 0; i < kStrips; ++i) {
+    if (!(v.speed[i] > kIdleSpeed_mps)) continue;  // idle: no load, as in strip_loads
+    add_flap(v.vn[i], v.vt[i], v.speed[i], v.speed2[i], gust, fx[i], fz[i], flap_angle);
+  }
 }
 
 // Rubber trailing edge: a flap hinged behind the rigid part, deflected quasi-statically by its own
@@ -173,10 +256,15 @@ void Plant::add_flap(double vn, double vt, double speed, double speed2, double g
 
 void Plant::advance_rotation(const FluidLoads& f, double dt) noexcept {
   const double fluid = f.thrust_torque_Nm - f.drag_torque_Nm;
-  const double inv_i = 1.0 / yaw_inertia_;
+  const double inv_i = inv_yaw_inertia_;
+  if (dt != rot_dt_) {  // the step is fixed in practice: these are taken once
+    rot_dt_ = dt;
+    rot_den_ = 1.0 + dt * config_.bearing_viscous_Nmsprad * inv_i;
+    rot_coulomb_ = dt * config_.slip_ring_friction_Nm * inv_i;
+  }
   // Viscous bearing term implicitly; the slip ring's Coulomb friction stops the shaft, never reverses it.
-  double rate = (thetadot_ + dt * fluid * inv_i) / (1.0 + dt * config_.bearing_viscous_Nmsprad * inv_i);
-  const double coulomb = dt * config_.slip_ring_friction_Nm * inv_i;
+  double rate = (thetadot_ + dt * fluid * inv_i) / rot_den_;
+  const double coulomb = rot_coulomb_;
   if (std::abs(rate) <= coulomb) {
     rate = 0.0;
   } else {
@@ -217,21 +305,26 @@ void Plant::step_prescribed(const heave::Waveform::State& zs, double dt_s) noexc
   const double z_new = finite ? clamp(zs.z_m, -R, R) : z_;
   const double zd_new = finite ? zs.zdot_mps : 0.0;
   const double zdd_new = finite ? zs.zddot_mps2 : 0.0;
-  const int n = config_.wing_params.pitching ? 4 : 1;
-  const double h = dt_s / double(n);
   FluidLoads f;
-  for (int k = 1; k <= n; ++k) {  // heave velocity and acceleration interpolated across substeps
-    const double a = double(k) / double(n);
+  // Heave velocity and acceleration interpolated across substeps (a = k / n of the way).
+  const auto substep = [&](double a, double h) {
     const double zd = zdot_ + a * (zd_new - zdot_);
     const double zdd = zddot_ + a * (zdd_new - zddot_);
     advance_turbulence(h);
     f = fluid_loads(zd, h, true);
     advance_rotation(f, h);
     advance_pitch(f, zdd, h);
+  };
+  if (!config_.wing_params.pitching) {
+    substep(1.0, dt_s);  // one substep, with the constants folded
+  } else {
+    constexpr int n = 4;
+    for (int k = 1; k <= n; ++k) substep(double(k) / double(n), dt_s / double(n));
   }
   z_ = z_new;
   phi_ = std::asin(z_ / R);
-  const double cphi = std::cos(phi_);
+  const double zr = z_ / R;
+  const double cphi = std::sqrt(1.0 - zr * zr);  // cos(asin(z/R)) without the cos
   phidot_ = cphi > 1e-6 ? zd_new / (R * cphi) : 0.0;
   motor_torque_ = 0.0;
   finish_step(f, zd_new, zdd_new, dt_s);

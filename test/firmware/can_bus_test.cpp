@@ -4,6 +4,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstddef>
 #include <cstring>
@@ -116,6 +117,36 @@ TEST(UnixBus, HubRelaysAmongThreeClientsAndItself) {
     ASSERT_TRUE(decode(f, d));
     EXPECT_EQ(d.torque_lsb, -1234);
     EXPECT_EQ(d.counter, 9);
+  }
+}
+
+// A burst longer than one recvmmsg/sendmmsg batch (16) arrives whole and in order, both ways.
+TEST(UnixBus, BurstsLongerThanOneBatchArriveWholeAndInOrder) {
+  const std::string name = unique_name("burst");
+  UnixBusHub hub("@" + name);
+  auto client = open_bus("unix:@" + name);
+  hub.pump();
+  ASSERT_EQ(hub.client_count(), 1u);
+  std::array<can_frame, 40> out;
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = sync_frame(static_cast<std::uint8_t>(i));
+  ASSERT_EQ(hub.send_many(out.data(), out.size()), out.size());
+  EXPECT_EQ(hub.stats().frames_sent, out.size());
+  ASSERT_EQ(client->send_many(out.data(), out.size()), out.size());
+  for (Bus* r : {client.get(), static_cast<Bus*>(&hub)}) {
+    std::array<can_frame, 64> in;
+    std::size_t got = 0;
+    for (int tries = 0; tries < 200 && got < out.size(); ++tries) {
+      r->wait_readable(5ms);
+      got += r->receive_many(in.data() + got, in.size() - got);
+    }
+    ASSERT_EQ(got, out.size()) << r->uri();
+    for (std::size_t i = 0; i < got; ++i) {
+      Sync s;
+      ASSERT_TRUE(decode(in[i], s));
+      EXPECT_EQ(s.counter, i) << "frame " << i << " out of order on " << r->uri();
+    }
+    can_frame f;
+    EXPECT_FALSE(r->receive(f)) << "nothing beyond the burst";
   }
 }
 

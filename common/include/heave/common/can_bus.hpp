@@ -9,6 +9,7 @@
 #include <linux/can.h>
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -28,8 +29,23 @@ class Bus {
   virtual ~Bus() = default;
   // Queue one frame; false when it could not be sent now (buffer full, link down).
   virtual bool send(const can_frame& frame) noexcept = 0;
+  // Queue frames[0..n) in order; returns how many were sent (the rest count as send failures).
+  // A backend may hand them to the kernel in one call (unix: sendmmsg), so a burst such as one
+  // tick's SYNC + drive command, or the devices' four PDOs, costs one system call, not n.
+  virtual std::size_t send_many(const can_frame* frames, std::size_t n) noexcept {
+    std::size_t sent = 0;
+    for (std::size_t i = 0; i < n; ++i) sent += send(frames[i]) ? 1 : 0;
+    return sent;
+  }
   // Take one received frame if any; false when none is waiting. Never blocks.
   virtual bool receive(can_frame& frame) noexcept = 0;
+  // Take up to `cap` received frames into frames[]; returns how many. Never blocks. Fewer than `cap`
+  // means nothing more was waiting when it looked (unix: one recvmmsg rather than a call per frame).
+  virtual std::size_t receive_many(can_frame* frames, std::size_t cap) noexcept {
+    std::size_t n = 0;
+    while (n < cap && receive(frames[n])) ++n;
+    return n;
+  }
   // Wait until a frame is readable or the timeout passes (not for the tick; for lockstep and tools).
   virtual bool wait_readable(std::chrono::microseconds timeout) noexcept = 0;
   virtual const BusStats& stats() const noexcept = 0;

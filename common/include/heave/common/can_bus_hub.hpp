@@ -29,6 +29,7 @@ class UnixBusHub final : public Bus {
   UnixBusHub& operator=(const UnixBusHub&) = delete;
 
   bool send(const can_frame& frame) noexcept override;
+  std::size_t send_many(const can_frame* frames, std::size_t n) noexcept override;
   bool receive(can_frame& frame) noexcept override;
   bool wait_readable(std::chrono::microseconds timeout) noexcept override;
   const BusStats& stats() const noexcept override { return stats_; }
@@ -40,10 +41,15 @@ class UnixBusHub final : public Bus {
   unsigned long long clients_dropped() const noexcept { return clients_dropped_; }
 
  private:
+  static constexpr unsigned kAcceptEvery = 64;  // pumps between accept4() calls while frames flow
+
+  void pump_clients() noexcept;
+  void maybe_accept() noexcept;
   void accept_clients() noexcept;
+  void read_clients() noexcept;
   void read_client(std::size_t i) noexcept;
   void drop_client(std::size_t i) noexcept;
-  void relay(const can_frame& f, int from_fd) noexcept;
+  void relay(const can_frame* frames, std::size_t n, int from_fd) noexcept;
 
   std::string name_;
   int listen_fd_ = -1;
@@ -53,6 +59,7 @@ class UnixBusHub final : public Bus {
   std::size_t inbox_head_ = 0, inbox_size_ = 0;
   BusStats stats_;
   unsigned long long clients_dropped_ = 0;
+  unsigned pumps_since_accept_ = 0;
 };
 
 }  // namespace heave::can

@@ -101,6 +101,7 @@ class ControlLoop {
   LoopOptions opt_;
   std::int64_t sim_now_us_ = 0;
   std::int64_t iterations_ = 0;
+  bool answers_drained_ = false;      // lockstep: every device answered and the bus was read empty
   bool policy_wait_gave_up_ = false;  // --wait-policy timed out at this boundary: run it late, once
   std::int64_t tick_period_ns_;
   int interval_ticks_;  // ticks per published timing interval

@@ -7,6 +7,8 @@
 // heave::can::encode/decode only.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -71,6 +73,7 @@ class DeviceEmulator {
   void check_faults() noexcept;
   void send_emcy(heave::can::Node node, std::uint16_t code) noexcept;
   void send(heave::can::Node from, const can_frame& frame) noexcept;
+  void flush() noexcept;  // hands the frames queued by send() to the bus in one burst
   bool drop_draw() noexcept;
 
   Plant& plant_;
@@ -78,6 +81,8 @@ class DeviceEmulator {
   FaultSpec faults_;
   std::uint64_t rng_;
   EmulatorStats stats_{};
+  std::array<can_frame, 16> pending_{};  // one SYNC's answer: four PDOs, heartbeats, an EMCY
+  std::size_t pending_count_ = 0;
   double sim_time_s_ = 0.0;
   double next_heartbeat_s_ = 0.0;
   double torque_Nm_ = 0.0;

@@ -123,6 +123,7 @@ struct Truth {
 class Plant {
  public:
   static constexpr int kMaxStrips = 8;  // per half-span (the halves are mirror images)
+  static constexpr int kStrips = 6;     // strips in use per half-span (docs/sim.md §3)
 
   explicit Plant(const PlantConfig& config) noexcept;
 
@@ -138,11 +139,16 @@ class Plant {
   const PlantConfig& config() const noexcept { return config_; }
 
  private:
-  struct Strip {
-    double r_m = 0.0, dr_m = 0.0, sqrt_r = 0.0;
-    double wake1 = 0.0, wake2 = 0.0;    // Wagner lag states of the circulatory normal velocity
-    double speed_mps = 0.0;             // |v| of the previous evaluation (sets the wake's time scale)
+  // Struct of arrays, one entry per strip, so the strip loop runs on whole vectors.
+  using StripArray = std::array<double, kStrips>;
+  struct Strips {
+    StripArray r_m{}, sqrt_r{};
+    StripArray arm{};                   // 2 r dr: torque arm of both halves
+    StripArray span2{};                 // 2 dr: both halves
+    StripArray wake1{}, wake2{};        // Wagner lag states of the circulatory normal velocity
+    StripArray speed_mps{};             // |v| of the previous evaluation (sets the wake's time scale)
   };
+  struct StripVelocity;                 // per-strip v_n, v_t, |v| of one evaluation (plant.cpp)
   struct FluidLoads {
     double force_z_N = 0.0;             // circulatory, suction and drag parts (added mass separate)
     double thrust_torque_Nm = 0.0, drag_torque_Nm = 0.0, pitch_moment_Nm = 0.0;
@@ -150,6 +156,10 @@ class Plant {
   };
 
   FluidLoads fluid_loads(double w_heave, double dt, bool advance_wake) noexcept;
+  void advance_wake(double w_plate, double dt) noexcept;
+  template <bool kPitching>
+  FluidLoads strip_loads(double w_plate, double cos_p, double sin_p) noexcept;
+  void add_flaps(const StripVelocity& v, double gust, double* fx, double* fz, double& flap_angle) noexcept;
   void add_flap(double vn, double vt, double speed, double speed2, double gust, double& fx, double& fz,
                 double& flap_angle) noexcept;
   void advance_rotation(const FluidLoads& f, double dt) noexcept;
@@ -161,11 +171,12 @@ class Plant {
   double next_uniform() noexcept;
 
   PlantConfig config_;
-  std::array<Strip, kMaxStrips> strips_{};
-  int num_strips_ = 0;
+  Strips strips_{};
   const detail::NormalForceTable* table_ = nullptr;
   double added_mass_kg_ = 0.0;          // rho pi c^2 / 4 over the wetted span
   double yaw_inertia_ = 0.0;
+  double inv_yaw_inertia_ = 0.0;
+  double rot_dt_ = -1.0, rot_den_ = 1.0, rot_coulomb_ = 0.0;  // advance_rotation's per-dt constants
   double pitch_inertia_ = 0.0;          // plates + added inertia about the leading edges
   double drag_sqrt_coeff_ = 0.0;        // 2 * 1.328 sqrt(nu / c): skin friction of both sides
   double drag_linear_coeff_ = 0.0;      // 2 * 2.326 nu / c: its low-Re correction
