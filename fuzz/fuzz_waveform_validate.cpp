@@ -38,12 +38,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   HEAVE_FUZZ_CHECK(amplitude_m > 0.0 && amplitude_m <= lim.max_amplitude_m);
   HEAVE_FUZZ_CHECK(w.peak_speed_mps() <= lim.max_speed_mps && w.peak_accel_mps2() <= lim.max_accel_mps2);
   constexpr double kRel = 1e-9;  // rounding of the sampled polynomial against the analytic peak
+  // Below the normal range rounding is absolute, not relative: a subnormal amplitude (validate()
+  // accepts any A > 0) comes out a few 4.9e-324 ulps over it. 1e-300 m is that slack, nothing more.
+  constexpr double kAbsZ = 1e-300;
   constexpr int kSamples = 240;
   double peak_z = 0.0;
   for (int k = 0; k < kSamples; ++k) {
     const Waveform::State s = w.at(period_s * k / kSamples);
     peak_z = std::max(peak_z, std::abs(s.z_m));
-    HEAVE_FUZZ_CHECK(std::abs(s.z_m) <= amplitude_m * (1 + kRel));
+    HEAVE_FUZZ_CHECK(std::abs(s.z_m) <= amplitude_m * (1 + kRel) + kAbsZ);
     HEAVE_FUZZ_CHECK(std::abs(s.zdot_mps) <= w.peak_speed_mps() * (1 + kRel) + 1e-15);
     HEAVE_FUZZ_CHECK(std::abs(s.zddot_mps2) <= w.peak_accel_mps2() * (1 + kRel) + 1e-12);
   }
