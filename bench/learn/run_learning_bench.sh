@@ -13,7 +13,8 @@ mkdir -p "$OUT"
 nice -n 10 "$HEAVE" bench learn --sweep-only --sweep-seeds 3 --sweep-flaps 500 --eval-every 10 --jobs "$JOBS" \
   --out "$OUT/sweep1" --cmaes-driver "$DRIVER"
 nice -n 10 "$HEAVE" bench learn --sweep-only --grid-centre 2 \
-  --algorithms wp-gaussian,wp-shell,wp-reshaped,wp-reshaped-shell,spsa,ars,pgpe,cmaes --sweep-seeds 3 \
+  --algorithms wp-gaussian,wp-shell,wp-reshaped,wp-reshaped-shell,wp-antithetic-shell,wp-antithetic-reshaped-shell,spsa,ars,pgpe,cmaes \
+  --sweep-seeds 3 \
   --sweep-flaps 500 --eval-every 10 --jobs "$JOBS" --out "$OUT/sweep2" --cmaes-driver "$DRIVER"
 nice -n 10 "$HEAVE" bench learn --tasks rigid,bowl,rubber,pitching --seeds "$SEEDS" --flaps 1000 --eval-every 10 \
   --jobs "$JOBS" --sweep-from "$OUT/sweep1/sweep.csv,$OUT/sweep2/sweep.csv" --out "$OUT/main" --cmaes-driver "$DRIVER"

@@ -23,9 +23,12 @@ extern char** environ;
 namespace heave::bench {
 
 const std::vector<Algo>& all_algorithms() {
-  static const std::vector<Algo> all{Algo::WpGaussian, Algo::WpShell, Algo::WpReshaped, Algo::WpReshapedShell,
-                                     Algo::Spsa,       Algo::Ars,     Algo::Pgpe,       Algo::Cmaes,
-                                     Algo::Bobyqa,     Algo::Sbplx,   Algo::Cobyla};
+  static const std::vector<Algo> all{Algo::WpGaussian,        Algo::WpShell, Algo::WpReshaped,
+                                     Algo::WpReshapedShell,   Algo::WpAntitheticShell,
+                                     Algo::WpAntitheticReshapedShell,
+                                     Algo::Spsa,              Algo::Ars,     Algo::Pgpe,
+                                     Algo::Cmaes,             Algo::Bobyqa,  Algo::Sbplx,
+                                     Algo::Cobyla};
   return all;
 }
 
@@ -35,6 +38,8 @@ std::string algo_name(Algo a) {
     case Algo::WpShell: return "wp-shell";
     case Algo::WpReshaped: return "wp-reshaped";
     case Algo::WpReshapedShell: return "wp-reshaped-shell";
+    case Algo::WpAntitheticShell: return "wp-antithetic-shell";
+    case Algo::WpAntitheticReshapedShell: return "wp-antithetic-reshaped-shell";
     case Algo::Spsa: return "spsa";
     case Algo::Ars: return "ars";
     case Algo::Pgpe: return "pgpe";
@@ -57,7 +62,8 @@ namespace {
 constexpr double kScales[3] = {0.5, 1.0, 2.0};
 bool is_nlopt(Algo a) { return a == Algo::Bobyqa || a == Algo::Sbplx || a == Algo::Cobyla; }
 bool is_wp(Algo a) {
-  return a == Algo::WpGaussian || a == Algo::WpShell || a == Algo::WpReshaped || a == Algo::WpReshapedShell;
+  return a == Algo::WpGaussian || a == Algo::WpShell || a == Algo::WpReshaped || a == Algo::WpReshapedShell ||
+         a == Algo::WpAntitheticShell || a == Algo::WpAntitheticReshapedShell;
 }
 
 // Base values (s = p = 1): the thesis' WP setting, and peers' sizes matched to it (perturbations
@@ -96,7 +102,8 @@ namespace {
 
 std::unique_ptr<learning::peers::AskTellOptimizer> make_peer(const RunSpec& r, const TaskSpec& t);
 
-// WP as the project runs it (Session::learner_config): thesis defaults, online baseline.
+// WP as the project runs it (Session::learner_config): thesis defaults, online baseline, or the
+// antithetic baseline (learner.baseline = "antithetic") for the wp-antithetic-* rows.
 class WpAdapter final : public learning::peers::AskTellOptimizer {
  public:
   WpAdapter(const RunSpec& r, const TaskSpec& t) : wp_(config(r, t)) {}
@@ -118,10 +125,12 @@ class WpAdapter final : public learning::peers::AskTellOptimizer {
     c.lower = t.box.lower;
     c.upper = t.box.upper;
     c.seed = r.seed;
-    c.sampler = r.algo == Algo::WpGaussian ? SamplerKind::Gaussian
-                : r.algo == Algo::WpShell  ? SamplerKind::Shell
-                : r.algo == Algo::WpReshaped ? SamplerKind::ReshapedGaussian
-                                             : SamplerKind::ReshapedShell;
+    c.sampler = r.algo == Algo::WpGaussian                                       ? SamplerKind::Gaussian
+                : r.algo == Algo::WpShell || r.algo == Algo::WpAntitheticShell ? SamplerKind::Shell
+                : r.algo == Algo::WpReshaped                                   ? SamplerKind::ReshapedGaussian
+                                                                               : SamplerKind::ReshapedShell;
+    if (r.algo == Algo::WpAntitheticShell || r.algo == Algo::WpAntitheticReshapedShell)
+      c.baseline = learning::BaselineMode::Antithetic;
     return c;
   }
   learning::WeightPerturbation wp_;

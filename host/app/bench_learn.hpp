@@ -15,9 +15,12 @@
 
 namespace heave::bench {
 
-enum class Algo { WpGaussian, WpShell, WpReshaped, WpReshapedShell, Spsa, Ars, Pgpe, Cmaes, Bobyqa, Sbplx, Cobyla };
+enum class Algo {
+  WpGaussian, WpShell, WpReshaped, WpReshapedShell, WpAntitheticShell, WpAntitheticReshapedShell,
+  Spsa, Ars, Pgpe, Cmaes, Bobyqa, Sbplx, Cobyla
+};
 const std::vector<Algo>& all_algorithms();
-std::string algo_name(Algo a);  // wp-gaussian, wp-shell, wp-reshaped, wp-reshaped-shell, spsa, ...
+std::string algo_name(Algo a);  // wp-gaussian, ..., wp-reshaped-shell, wp-antithetic-shell, spsa, ...
 std::optional<Algo> parse_algo(const std::string& name);
 
 struct Hyper {

@@ -150,9 +150,10 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
     const fs::path png = dir / ("curves-" + task_name(t) + ".png");
     gp << "set output " << gp_quote(png) << "\nset title '" << task_name(t)
        << ": median and IQR over seeds'\nset yrange [*:1.02]\nplot ";
-    // Eleven distinguishable colours; the project's learner (WP) solid, the peers dashed.
-    static const char* const colours[] = {"#1b9e77", "#66a61e", "#7570b3", "#d95f02", "#e7298a", "#a6761d",
-                                          "#e6ab02", "#1f78b4", "#666666", "#b15928", "#000000"};
+    // Thirteen distinguishable colours; the project's learner (WP) solid, the peers dashed.
+    static const char* const colours[] = {"#1b9e77", "#66a61e", "#7570b3", "#d95f02", "#17becf", "#8c564b",
+                                          "#e7298a", "#a6761d", "#e6ab02", "#1f78b4", "#666666", "#b15928",
+                                          "#000000"};
     for (std::size_t i = 0; i < algos.size(); ++i) {
       const std::size_t col = 2 + 3 * i;
       const char* c = colours[i % std::size(colours)];

@@ -92,14 +92,31 @@ double next_gaussian(std::uint64_t& state) {
 
 }  // namespace
 
+namespace {
+
+// A value per task computed once per process (noise-free flaps, or a search); bench jobs run in
+// threads, so the first caller computes while the others wait.
+class PerTaskMemo {
+ public:
+  template <typename Compute>
+  double get(TaskKind kind, Compute&& compute) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    auto it = cache_.find(kind);
+    if (it == cache_.end()) it = cache_.emplace(kind, compute()).first;
+    return it->second;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<TaskKind, double> cache_;
+};
+
+}  // namespace
+
 // Computed once per wing (a few noise-free flaps each).
 double reward_scale_of(TaskKind kind, const Waveform::Params& start, double period_s) {
-  static std::mutex mutex;
-  static std::map<TaskKind, double> cache;
-  const std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(kind);
-  if (it == cache.end()) it = cache.emplace(kind, demo::learning_rate_scale(wing_of(kind), start, period_s)).first;
-  return it->second;
+  static PerTaskMemo memo;
+  return memo.get(kind, [&] { return demo::learning_rate_scale(wing_of(kind), start, period_s); });
 }
 
 TaskSpec task_spec(TaskKind kind) {
@@ -122,15 +139,11 @@ TaskSpec task_spec(TaskKind kind) {
 
 double noise_free_optimum(TaskKind kind) {
   if (kind == TaskKind::Bowl) return 1.0;
-  static std::mutex mutex;
-  static std::map<TaskKind, double> cache;
-  const std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(kind);
-  if (it != cache.end()) return it->second;
-  const TaskSpec s = task_spec(kind);
-  const double best = demo::best_noise_free(wing_of(kind), s.period_s, s.amplitude_m).reward;
-  cache[kind] = best;
-  return best;
+  static PerTaskMemo memo;
+  return memo.get(kind, [kind] {
+    const TaskSpec s = task_spec(kind);
+    return demo::best_noise_free(wing_of(kind), s.period_s, s.amplitude_m).reward;
+  });
 }
 
 FlapTask::FlapTask(TaskKind kind, std::uint64_t seed, double noise_level)

@@ -174,7 +174,8 @@ Selection parse_selection(const BenchOptions& o) {
     for (const auto& a : split(o.algorithms)) {
       const auto k = parse_algo(a);
       if (!k) throw UsageError("--algorithms: unknown algorithm '" + a + "' (expected all, or some of wp-gaussian, "
-                               "wp-shell, wp-reshaped, wp-reshaped-shell, spsa, ars, pgpe, cmaes, bobyqa, sbplx, cobyla)");
+                               "wp-shell, wp-reshaped, wp-reshaped-shell, wp-antithetic-shell, wp-antithetic-reshaped-shell, spsa, "
+                               "ars, pgpe, cmaes, bobyqa, sbplx, cobyla)");
       algos.push_back(*k);
     }
   if (tasks.empty() || algos.empty()) throw UsageError("--tasks and --algorithms must name at least one each");

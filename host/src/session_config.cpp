@@ -1,7 +1,9 @@
 // Learn config: TOML in, validated LearnConfig out, and back to TOML for the run directory.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -56,14 +58,44 @@ void check_keys(const toml::table& t, std::string_view source, const std::string
   }
 }
 
+// Reads a section's keys and remembers each name, so done() can reject the unknown ones: every key
+// is named once, where it is read.
+class SectionReader {
+ public:
+  SectionReader(const toml::table& t, std::string_view src, std::string name) : t_(t), src_(src), name_(std::move(name)) {}
+  template <typename T>
+  SectionReader& operator()(std::string_view key, T& out) {
+    known_.push_back(key);
+    read(t_, src_, name_, std::string(key).c_str(), out);
+    return *this;
+  }
+  SectionReader& also(std::string_view key) {  // a key the caller reads itself
+    known_.push_back(key);
+    return *this;
+  }
+  void done() const {
+    for (const auto& [k, v] : t_) {
+      if (std::find(known_.begin(), known_.end(), k.str()) != known_.end()) continue;
+      std::string list;
+      for (auto s : known_) list += (list.empty() ? "" : ", ") + std::string(s);
+      fail(src_, name_ + "." + std::string(k.str()), "unknown key (known here: " + list + ")");
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string_view src_;
+  std::string name_;
+  std::vector<std::string_view> known_;
+};
+
 void read_policy(const toml::table& t, std::string_view src, PolicyConfig& p) {
-  check_keys(t, src, "policy", {"period_s", "amplitude_m", "start", "params", "max_amplitude_m",
-                                "max_speed_mps", "max_accel_mps2"});
-  read(t, src, "policy", "period_s", p.period_s);
-  read(t, src, "policy", "amplitude_m", p.amplitude_m);
-  read(t, src, "policy", "max_amplitude_m", p.limits.max_amplitude_m);
-  read(t, src, "policy", "max_speed_mps", p.limits.max_speed_mps);
-  read(t, src, "policy", "max_accel_mps2", p.limits.max_accel_mps2);
+  SectionReader(t, src, "policy")("period_s", p.period_s)("amplitude_m", p.amplitude_m)(
+      "max_amplitude_m", p.limits.max_amplitude_m)("max_speed_mps", p.limits.max_speed_mps)(
+      "max_accel_mps2", p.limits.max_accel_mps2)
+      .also("start")
+      .also("params")
+      .done();
   if (t.contains("start") && t.contains("params"))
     fail(src, "policy", "give either start = \"sine|square|triangle\" or params = [5 numbers], not both");
   if (t.contains("start")) {
@@ -86,12 +118,10 @@ void read_policy(const toml::table& t, std::string_view src, PolicyConfig& p) {
 }
 
 void read_trial(const toml::table& t, std::string_view src, TrialConfig& c) {
-  check_keys(t, src, "trial", {"flaps_per_trial", "settle_flaps", "transient", "transient_weight"});
-  read(t, src, "trial", "flaps_per_trial", c.flaps_per_trial);
-  read(t, src, "trial", "settle_flaps", c.settle_flaps);
-  read(t, src, "trial", "transient_weight", c.transient_weight);
   std::string mode;
-  read(t, src, "trial", "transient", mode);
+  SectionReader(t, src, "trial")("flaps_per_trial", c.flaps_per_trial)("settle_flaps", c.settle_flaps)(
+      "transient_weight", c.transient_weight)("transient", mode)
+      .done();
   if (mode.empty()) return;
   if (mode == "use") c.transient = TransientMode::Use;
   else if (mode == "downweight") c.transient = TransientMode::DownWeight;
@@ -130,36 +160,24 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
   if (auto* t = section(root, src, "policy")) read_policy(*t, src, c.policy);
   if (auto* t = section(root, src, "trial")) read_trial(*t, src, c.trial);
   if (auto* t = section(root, src, "learner")) {
-    check_keys(*t, src, "learner", {"sampler", "reshape", "sigma", "learning_rate", "baseline_decay", "knot_bound", "seed"});
-    read(*t, src, "learner", "sampler", c.learner.sampler);
-    read(*t, src, "learner", "reshape", c.learner.reshape);
-    read(*t, src, "learner", "sigma", c.learner.sigma);
-    read(*t, src, "learner", "learning_rate", c.learner.learning_rate);
-    read(*t, src, "learner", "baseline_decay", c.learner.baseline_decay);
-    read(*t, src, "learner", "knot_bound", c.learner.knot_bound);
-    read(*t, src, "learner", "seed", c.learner.seed);
+    auto& l = c.learner;
+    SectionReader(*t, src, "learner")("sampler", l.sampler)("reshape", l.reshape)("sigma", l.sigma)(
+        "learning_rate", l.learning_rate)("baseline", l.baseline)("baseline_decay", l.baseline_decay)(
+        "knot_bound", l.knot_bound)("seed", l.seed)
+        .done();
   }
   if (auto* t = section(root, src, "stop")) {
-    check_keys(*t, src, "stop", {"max_flaps", "convergence_window", "convergence_tol"});
-    read(*t, src, "stop", "max_flaps", c.stop.max_flaps);
-    read(*t, src, "stop", "convergence_window", c.stop.convergence_window);
-    read(*t, src, "stop", "convergence_tol", c.stop.convergence_tol);
+    SectionReader(*t, src, "stop")("max_flaps", c.stop.max_flaps)("convergence_window", c.stop.convergence_window)(
+        "convergence_tol", c.stop.convergence_tol)
+        .done();
   }
   if (auto* t = section(root, src, "link")) {
-    check_keys(*t, src, "link", {"lcm_url", "policy_channel", "command_channel", "trial_channel", "status_channel",
-                                 "heartbeat_s", "rig_timeout_s", "trial_timeout_s", "center_timeout_s", "max_fault_clears",
-                                 "key_file"});
-    read(*t, src, "link", "lcm_url", c.link.lcm_url);
-    read(*t, src, "link", "policy_channel", c.link.policy_channel);
-    read(*t, src, "link", "command_channel", c.link.command_channel);
-    read(*t, src, "link", "trial_channel", c.link.trial_channel);
-    read(*t, src, "link", "status_channel", c.link.status_channel);
-    read(*t, src, "link", "heartbeat_s", c.link.heartbeat_s);
-    read(*t, src, "link", "rig_timeout_s", c.link.rig_timeout_s);
-    read(*t, src, "link", "trial_timeout_s", c.link.trial_timeout_s);
-    read(*t, src, "link", "center_timeout_s", c.link.center_timeout_s);
-    read(*t, src, "link", "max_fault_clears", c.link.max_fault_clears);
-    read(*t, src, "link", "key_file", c.link.key_file);
+    auto& k = c.link;
+    SectionReader(*t, src, "link")("lcm_url", k.lcm_url)("policy_channel", k.policy_channel)(
+        "command_channel", k.command_channel)("trial_channel", k.trial_channel)("status_channel", k.status_channel)(
+        "heartbeat_s", k.heartbeat_s)("rig_timeout_s", k.rig_timeout_s)("trial_timeout_s", k.trial_timeout_s)(
+        "center_timeout_s", k.center_timeout_s)("max_fault_clears", k.max_fault_clears)("key_file", k.key_file)
+        .done();
   }
   try {
     validate(c);
@@ -196,6 +214,8 @@ void validate(const LearnConfig& c) {
        std::to_string(c.learner.sigma) + " (expected 0 < sigma < 1, relative to the mean's norm)");
   need(std::isfinite(c.learner.learning_rate) && c.learner.learning_rate > 0.0, "learner.learning_rate",
        std::to_string(c.learner.learning_rate) + " (expected > 0)");
+  need(c.learner.baseline == "online" || c.learner.baseline == "episodic" || c.learner.baseline == "antithetic",
+       "learner.baseline", "'" + c.learner.baseline + "' (expected online, episodic or antithetic)");
   need(c.learner.baseline_decay >= 0.0 && c.learner.baseline_decay < 1.0, "learner.baseline_decay",
        std::to_string(c.learner.baseline_decay) + " (expected 0 <= decay < 1)");
   need(std::isfinite(c.learner.knot_bound) && c.learner.knot_bound >= 1.0, "learner.knot_bound",
@@ -225,7 +245,8 @@ std::string to_toml(const LearnConfig& c) {
                             {"transient_weight", c.trial.transient_weight}}},
       {"learner", toml::table{{"sampler", c.learner.sampler}, {"reshape", c.learner.reshape},
                               {"sigma", c.learner.sigma}, {"learning_rate", c.learner.learning_rate},
-                              {"baseline_decay", c.learner.baseline_decay}, {"knot_bound", c.learner.knot_bound},
+                              {"baseline", c.learner.baseline}, {"baseline_decay", c.learner.baseline_decay},
+                              {"knot_bound", c.learner.knot_bound},
                               {"seed", static_cast<std::int64_t>(c.learner.seed)}}},
       {"stop", toml::table{{"max_flaps", c.stop.max_flaps}, {"convergence_window", c.stop.convergence_window},
                            {"convergence_tol", c.stop.convergence_tol}}},

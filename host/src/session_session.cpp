@@ -62,6 +62,7 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
   wc.sigma = c.learner.sigma;
   wc.learning_rate = c.learner.learning_rate;
   wc.baseline_decay = c.learner.baseline_decay;
+  wc.baseline = heave::learning::parse_baseline_mode(c.learner.baseline);  // checked by validate()
   wc.seed = c.learner.seed;
   const bool shell = c.learner.sampler == "shell";
   using heave::learning::SamplerKind;
@@ -126,6 +127,7 @@ std::int64_t Session::new_candidate() {
     for (std::size_t i = 0; i < p.size(); ++i) p[i] = c.ask.policy[static_cast<Eigen::Index>(i)];
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
+    learner_->withdraw(c.ask);  // never runs (an antithetic pair starts again)
     ++host_rejected_;
     if (tries == 0 || host_rejected_ % 100 == 0)
       note("host refused a draw (" + std::to_string(host_rejected_) + " so far): " + v.front().message);

@@ -69,6 +69,7 @@ std::string Session::save_state() const {
     cands.push_back(toml::table{
         {"seq", seq},
         {"nominal", c.ask.kind == heave::learning::Ask::Kind::Nominal},
+        {"mirrored", c.ask.kind == heave::learning::Ask::Kind::Mirrored},
         {"trial", static_cast<std::int64_t>(c.ask.trial)},
         {"z", hex_array(c.ask.z)},
         {"policy", hex_array(c.ask.policy)},
@@ -119,8 +120,11 @@ void Session::restore_state(const std::string& text) {
       const toml::table* t = node.as_table();
       if (!t) throw RunDirError("checkpoint.toml: a [[candidate]] is not a table");
       Candidate c;
-      c.ask.kind = t->get("nominal") && *(*t)["nominal"].value<bool>() ? heave::learning::Ask::Kind::Nominal
-                                                                       : heave::learning::Ask::Kind::Perturbed;
+      // "mirrored" is absent from checkpoints written before the antithetic baseline existed.
+      const auto flag = [t](const char* key) { return t->get(key) && (*t)[key].value<bool>().value_or(false); };
+      c.ask.kind = flag("nominal")    ? heave::learning::Ask::Kind::Nominal
+                   : flag("mirrored") ? heave::learning::Ask::Kind::Mirrored
+                                      : heave::learning::Ask::Kind::Perturbed;
       c.ask.trial = static_cast<std::uint64_t>(get_int(*t, "trial"));
       c.ask.z = parse_vector(t->get("z"), "candidate.z");
       c.ask.policy = parse_vector(t->get("policy"), "candidate.policy");

@@ -50,6 +50,21 @@ std::string to_string(SamplerKind kind) {
   return "?";
 }
 
+std::string to_string(BaselineMode mode) {
+  switch (mode) {
+    case BaselineMode::Episodic: return "episodic";
+    case BaselineMode::Online: return "online";
+    case BaselineMode::Antithetic: return "antithetic";
+  }
+  return "?";
+}
+
+BaselineMode parse_baseline_mode(const std::string& text) {
+  for (auto m : {BaselineMode::Online, BaselineMode::Episodic, BaselineMode::Antithetic})
+    if (text == to_string(m)) return m;
+  throw std::invalid_argument("unknown baseline '" + text + "' (expected online, episodic or antithetic)");
+}
+
 SamplerKind parse_sampler_kind(const std::string& text) {
   for (auto k : {SamplerKind::Gaussian, SamplerKind::Shell, SamplerKind::ReshapedGaussian, SamplerKind::ReshapedShell})
     if (text == to_string(k)) return k;
@@ -86,7 +101,9 @@ WeightPerturbation::WeightPerturbation(WeightPerturbationConfig config)
 WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
     : config_(o.config_), w_(o.w_), rng_(o.rng_), sampler_(o.sampler_->clone()), estimate_(o.estimate_->clone()),
       baseline_(o.baseline_), has_baseline_(o.has_baseline_), asks_(o.asks_), tells_(o.tells_), updates_(o.updates_),
-      update_(o.update_), scaled_update_(o.scaled_update_) {}
+      mirror_due_(o.mirror_due_), pair_trial_(o.pair_trial_), pair_centre_(o.pair_centre_), pair_z_(o.pair_z_),
+      partner_told_(o.partner_told_), partner_trial_(o.partner_trial_), partner_reward_(o.partner_reward_),
+      partner_z_(o.partner_z_), update_(o.update_), scaled_update_(o.scaled_update_), direction_(o.direction_) {}
 
 WeightPerturbation& WeightPerturbation::operator=(const WeightPerturbation& o) {
   if (this != &o) *this = WeightPerturbation(o);
@@ -99,6 +116,8 @@ void WeightPerturbation::project(Eigen::Ref<Eigen::VectorXd> v) const {
 }
 
 Ask WeightPerturbation::ask() {
+  const bool antithetic = config_.baseline == BaselineMode::Antithetic;
+  if (antithetic && mirror_due_) return ask_mirrored();
   Ask a;
   a.trial = asks_++;
   const bool nominal = config_.baseline == BaselineMode::Episodic && a.trial % 2 == 0;
@@ -111,7 +130,32 @@ Ask WeightPerturbation::ask() {
     project(a.policy);
     a.z = a.policy - w_;  // the perturbation actually run
   }
+  if (antithetic) {
+    mirror_due_ = true;
+    pair_trial_ = a.trial;
+    pair_centre_ = w_;
+    pair_z_ = a.z;
+  }
   return a;
+}
+
+Ask WeightPerturbation::ask_mirrored() {
+  // About the pair's centre, not the current w: a pipelined tell may have moved w in between,
+  // and the difference r₊ − r₋ only cancels the reward at the centre if both sides share it.
+  Ask a;
+  a.trial = asks_++;
+  a.kind = Ask::Kind::Mirrored;
+  a.policy = pair_centre_ - pair_z_;
+  project(a.policy);
+  a.z = a.policy - pair_centre_;
+  mirror_due_ = false;
+  return a;
+}
+
+void WeightPerturbation::withdraw(const Ask& a) {
+  if (config_.baseline == BaselineMode::Antithetic && a.kind == Ask::Kind::Perturbed && mirror_due_ &&
+      a.trial == pair_trial_)
+    mirror_due_ = false;  // its mirror alone could never be paired
 }
 
 void WeightPerturbation::tell(const Ask& a, double reward) {
@@ -121,7 +165,13 @@ void WeightPerturbation::tell(const Ask& a, double reward) {
   if (a.z.size() != w_.size())
     throw std::invalid_argument("WeightPerturbation::tell: Ask has " + std::to_string(a.z.size()) +
                                 " components, learner has " + std::to_string(w_.size()));
+  const bool antithetic = config_.baseline == BaselineMode::Antithetic;
+  if ((a.kind == Ask::Kind::Mirrored && !antithetic) || (a.kind == Ask::Kind::Nominal && antithetic))
+    throw std::invalid_argument("WeightPerturbation::tell: trial " + std::to_string(a.trial) + " is a " +
+                                (a.kind == Ask::Kind::Nominal ? "nominal" : "mirrored") +
+                                " ask, which a learner with the " + to_string(config_.baseline) + " baseline never asks");
   ++tells_;
+  if (antithetic) return tell_antithetic(a, reward);
   if (a.kind == Ask::Kind::Nominal) {
     baseline_ = reward;
     has_baseline_ = true;
@@ -134,17 +184,40 @@ void WeightPerturbation::tell(const Ask& a, double reward) {
     has_baseline_ = true;
     return;
   }
-  update_ = config_.learning_rate * (reward - baseline_) * a.z;  // member scratch: no allocation
-  const Eigen::VectorXd& update = update_;
-  w_ += update;
-  project(w_);
+  apply_update(a.z, reward - baseline_, reward);
   if (config_.baseline == BaselineMode::Online)
     baseline_ = config_.baseline_decay * baseline_ + (1.0 - config_.baseline_decay) * reward;
-  ++updates_;
-  after_update(a, reward, update);
 }
 
-void WeightPerturbation::after_update(const Ask& a, double reward, const Eigen::VectorXd& update) {
+void WeightPerturbation::tell_antithetic(const Ask& a, double reward) {
+  // The online average is kept for baseline() only; it never enters Δw here.
+  baseline_ = has_baseline_ ? config_.baseline_decay * baseline_ + (1.0 - config_.baseline_decay) * reward : reward;
+  has_baseline_ = true;
+  if (a.kind == Ask::Kind::Perturbed) {
+    partner_told_ = true;
+    partner_trial_ = a.trial;
+    partner_reward_ = reward;
+    partner_z_ = a.z;
+    return;
+  }
+  if (!partner_told_ || partner_trial_ + 1 != a.trial) return;  // its partner was dropped
+  partner_told_ = false;
+  direction_ = 0.5 * (partner_z_ - a.z);
+  const double half_difference = 0.5 * (partner_reward_ - reward);
+  apply_update(direction_, half_difference, half_difference);
+}
+
+void WeightPerturbation::apply_update(const Eigen::VectorXd& z, double advantage, double observed) {
+  update_ = config_.learning_rate * advantage * z;  // member scratch: no allocation
+  w_ += update_;
+  project(w_);
+  ++updates_;
+  after_update(z, observed, update_);
+}
+
+// `observed` is what the regression estimate fits against z: the reward, or for an antithetic pair
+// (r₊ − r₋)/2 along z = d (≈ gᵀd, intercept 0).
+void WeightPerturbation::after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update) {
   // The estimate sees Σ⁻¹Δw, an unbiased sample of the gradient whatever the sampling shape
   // (E[Δw] = η Σ ∇r). For isotropic sampling this is the thesis' average of updates up to scale;
   // once reshaped, averaging raw Δw would feed the shape back into itself (variance on an axis →
@@ -156,8 +229,8 @@ void WeightPerturbation::after_update(const Ask& a, double reward, const Eigen::
     scaled_update_ = update.cwiseQuotient(sampler_->sigmas().cwiseAbs2());
   else
     scaled_update_ = update / (config_.sigma * config_.sigma);
-  estimate_->observe(a.z, reward, scaled_update_);
-  const std::uint64_t perturbed_tells = config_.baseline == BaselineMode::Online ? tells_ : updates_;
+  estimate_->observe(z, observed, scaled_update_);
+  const std::uint64_t perturbed_tells = config_.baseline == BaselineMode::Episodic ? updates_ : tells_;
   if (reshaping && estimate_->ready() && perturbed_tells + 1 >= config_.first_reshaped_trial)
     sampler_->set_gradient_estimate(estimate_->gradient());
 }

@@ -83,7 +83,7 @@ std::string WeightPerturbation::save() const {
      << "upper " << vec(c.upper) << '\n'
      << "sigma " << hex_double(c.sigma) << '\n'
      << "learning_rate " << hex_double(c.learning_rate) << '\n'
-     << "baseline_mode " << (c.baseline == BaselineMode::Online ? "online" : "episodic") << '\n'
+     << "baseline_mode " << to_string(c.baseline) << '\n'
      << "baseline_decay " << hex_double(c.baseline_decay) << '\n'
      << "sampler " << to_string(c.sampler) << '\n'
      << "floor_fraction " << hex_double(c.floor_fraction) << '\n'
@@ -103,6 +103,15 @@ std::string WeightPerturbation::save() const {
      << "rng " << rng_.save() << '\n'
      << "sampler_state " << sampler_->save_state() << '\n'
      << "estimate_state " << estimate_->save_state() << '\n';
+  if (c.baseline == BaselineMode::Antithetic)  // only then, so older files still read as they were
+    os << "mirror_due " << (mirror_due_ ? 1 : 0) << '\n'
+       << "pair_trial " << pair_trial_ << '\n'
+       << "pair_centre " << vec(pair_centre_) << '\n'
+       << "pair_z " << vec(pair_z_) << '\n'
+       << "partner_told " << (partner_told_ ? 1 : 0) << '\n'
+       << "partner_trial " << partner_trial_ << '\n'
+       << "partner_reward " << hex_double(partner_reward_) << '\n'
+       << "partner_z " << vec(partner_z_) << '\n';
   return os.str();
 }
 
@@ -114,10 +123,11 @@ WeightPerturbation WeightPerturbation::restore(const std::string& text) {
   c.upper = parse_vec(f.str("upper"), "upper");
   c.sigma = f.num("sigma");
   c.learning_rate = f.num("learning_rate");
-  const auto& mode = f.str("baseline_mode");
-  if (mode != "online" && mode != "episodic")
-    throw std::invalid_argument("learner state: baseline_mode '" + mode + "' (expected online or episodic)");
-  c.baseline = mode == "online" ? BaselineMode::Online : BaselineMode::Episodic;
+  try {
+    c.baseline = parse_baseline_mode(f.str("baseline_mode"));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("learner state: ") + e.what());
+  }
   c.baseline_decay = f.num("baseline_decay");
   c.sampler = parse_sampler_kind(f.str("sampler"));
   c.floor_fraction = f.num("floor_fraction");
@@ -142,6 +152,20 @@ WeightPerturbation WeightPerturbation::restore(const std::string& text) {
   wp.rng_ = Rng::restore(f.str("rng"));
   wp.sampler_->restore_state(f.str("sampler_state"));
   wp.estimate_->restore_state(f.str("estimate_state"));
+  if (c.baseline == BaselineMode::Antithetic) {
+    wp.mirror_due_ = f.u64("mirror_due") != 0;
+    wp.pair_trial_ = f.u64("pair_trial");
+    wp.pair_centre_ = parse_vec(f.str("pair_centre"), "pair_centre");
+    wp.pair_z_ = parse_vec(f.str("pair_z"), "pair_z");
+    wp.partner_told_ = f.u64("partner_told") != 0;
+    wp.partner_trial_ = f.u64("partner_trial");
+    wp.partner_reward_ = f.num("partner_reward");
+    wp.partner_z_ = parse_vec(f.str("partner_z"), "partner_z");
+    const auto n = c.initial.size();
+    if ((wp.mirror_due_ && (wp.pair_centre_.size() != n || wp.pair_z_.size() != n)) ||
+        (wp.partner_told_ && wp.partner_z_.size() != n))
+      throw std::invalid_argument("learner state: an antithetic pair's vectors differ in size from initial");
+  }
   return wp;
 }
 

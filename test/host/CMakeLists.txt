@@ -1,6 +1,7 @@
 # Host learning library (issue 5). Statistical checks use fixed seeds and sample sizes chosen so
 # each tolerance is several standard errors wide.
-set(HEAVE_HOST_TESTS random sampler snr reshape regression_estimate weight_perturbation)
+set(HEAVE_HOST_TESTS random sampler snr reshape regression_estimate weight_perturbation
+    weight_perturbation_antithetic)
 foreach(unit ${HEAVE_HOST_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cpp)
     heave_add_test(NAME host_${unit}_test SOURCES ${unit}_test.cpp LIBS heave_learning LABELS unit host)

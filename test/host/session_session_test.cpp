@@ -259,6 +259,43 @@ TEST(Session, EachTrialIsCreditedToThePolicyTheRigRan) {
   fs::remove_all(d);
 }
 
+// learner.baseline = "antithetic": the rig runs pairs c + z, c − z about a centre the mean had;
+// the first of a pair never moves the mean, the second does (trials.csv shows both).
+TEST(Session, AntitheticTrialsComeInMirroredPairsAndOnlyTheSecondMovesTheMean) {
+  const fs::path d = fresh_dir("antithetic");
+  FakeRig rig;
+  LearnConfig c = small_config(60);
+  c.learner.baseline = "antithetic";
+  {
+    auto dir = RunDirectory::create(d, c);
+    Session s(c, dir.get(), rig);
+    drive(s, rig);
+    ASSERT_EQ(s.phase(), Session::Phase::Done) << s.outcome();
+    EXPECT_EQ(s.learner().updates() * 2, s.learner().tells());
+  }
+  const Rows trials = read_csv(d / RunDirectory::kTrialsCsv);
+  ASSERT_GE(trials.size(), 58u);
+  auto cols = [&](std::size_t row, int first) {
+    Eigen::VectorXd v(5);
+    for (int i = 0; i < 5; ++i) v[i] = std::stod(trials[row][static_cast<std::size_t>(first + i)]);
+    return v;
+  };
+  constexpr int kTrialMean1 = kTrialP1 + 5;
+  std::vector<Eigen::VectorXd> means{Session::learner_config(c).initial};
+  for (std::size_t r = 0; r + 1 < trials.size(); r += 2) {
+    const Eigen::VectorXd centre = 0.5 * (cols(r, kTrialP1) + cols(r + 1, kTrialP1));
+    EXPECT_GT((cols(r, kTrialP1) - centre).norm(), 1e-3) << "row " << r << " is not perturbed";
+    bool seen = false;
+    for (const auto& m : means) seen = seen || (m - centre).cwiseAbs().maxCoeff() < 1e-7;
+    EXPECT_TRUE(seen) << "rows " << r << "," << r + 1 << ": centre " << centre.transpose() << " was never the mean";
+    EXPECT_LT((cols(r, kTrialMean1) - means.back()).cwiseAbs().maxCoeff(), 1e-8)
+        << "row " << r << ": the first of a pair moved the mean";
+    EXPECT_NE(cols(r + 1, kTrialMean1), cols(r, kTrialMean1)) << "row " << r + 1 << ": the pair did not update";
+    means.push_back(cols(r + 1, kTrialMean1));
+  }
+  fs::remove_all(d);
+}
+
 // Episodic trials (thesis §4.3.2.1): settle flaps logged but not counted, the counted ones averaged.
 TEST(Session, AnEpisodicTrialIsTheMeanOfItsCountedFlaps) {
   const fs::path d = fresh_dir("episodic");

@@ -46,9 +46,13 @@ void run_periods(Session& s, FakeRig& rig, int periods, double& t) {
   }
 }
 
-TEST(SessionResume, AKilledRunCarriesOnWithNoFlapLostOrCountedTwice) {
-  const fs::path d = fresh_dir("kill");
+// Antithetic too: the kill at flap 30 leaves a pair's mirror in flight, its partner already told.
+class SessionResumeByBaseline : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SessionResumeByBaseline, AKilledRunCarriesOnWithNoFlapLostOrCountedTwice) {
+  const fs::path d = fresh_dir(std::string("kill_") + GetParam());
   LearnConfig c;
+  c.learner.baseline = GetParam();
   c.run_id = 31;
   c.stop.max_flaps = 60;
   std::int64_t last_seq_before = 0;
@@ -100,9 +104,10 @@ TEST(SessionResume, AKilledRunCarriesOnWithNoFlapLostOrCountedTwice) {
   if (!::testing::Test::HasFailure()) fs::remove_all(d);
 }
 
-TEST(SessionResume, TheCheckpointRestoresTheLearnerExactly) {
-  const fs::path d = fresh_dir("exact");
+TEST_P(SessionResumeByBaseline, TheCheckpointRestoresTheLearnerExactly) {
+  const fs::path d = fresh_dir(std::string("exact_") + GetParam());
   LearnConfig c;
+  c.learner.baseline = GetParam();
   c.run_id = 32;
   c.stop.max_flaps = 100;
   std::string learner_text;
@@ -124,6 +129,8 @@ TEST(SessionResume, TheCheckpointRestoresTheLearnerExactly) {
   EXPECT_EQ(s->trial_rewards(), rewards);
   fs::remove_all(d);
 }
+
+INSTANTIATE_TEST_SUITE_P(Baselines, SessionResumeByBaseline, ::testing::Values("online", "antithetic", "episodic"));
 
 TEST(SessionResume, ResumingARunThatNeverStartedSaysSo) {
   const fs::path d = fresh_dir("never");

@@ -16,6 +16,15 @@
 //    sets b; telling a Perturbed applies Δw with the last nominal reward.
 //  - Online (§2.2.3.1): every Ask is perturbed; b is a decaying exponential average of past
 //    rewards, b ← γ b + (1 − γ) r after each update (the first reward only initialises b).
+//  - Antithetic (not in the thesis; the pairing SPSA, ARS and PGPE use): asks come in pairs about
+//    one centre c, kind Perturbed with z and then kind Mirrored with −z (both projected). Telling the
+//    Mirrored one of a pair whose Perturbed reward is known applies Δw = η (r₊ − r₋)/2 · d with
+//    d = (z₊ − z₋)/2 (= z unprojected): the pair's own reward is the baseline, so the slow drift of
+//    the online average no longer enters Δw, and E[Δw] = η σ² ∇r as in the other modes (same η).
+//    baseline() is still the online average of every reward (for reporting and partial trials).
+//    A Mirrored tell without its partner's reward (dropped) changes nothing but the counters.
+// withdraw(ask) forgets an Ask that will never run (the host refused it): in antithetic mode a
+// withdrawn Perturbed ask takes its mirror with it, so the next ask starts a new pair.
 // Several asks may be outstanding (a session pipelines one period ahead): each tell uses its own
 // z and moves the current w. Bounds are enforced by projection (clamping) of both w + z and w;
 // the Ask's z is the perturbation actually applied (policy − w at ask time).
@@ -51,7 +60,7 @@
 
 namespace heave::learning {
 
-enum class BaselineMode { Episodic, Online };
+enum class BaselineMode { Episodic, Online, Antithetic };
 enum class SamplerKind { Gaussian, Shell, ReshapedGaussian, ReshapedShell };
 enum class EstimateKind { Momentum, Regression };
 
@@ -74,7 +83,7 @@ struct WeightPerturbationConfig {
 };
 
 struct Ask {
-  enum class Kind { Nominal, Perturbed };
+  enum class Kind { Nominal, Perturbed, Mirrored };  // Mirrored: the −z partner (antithetic)
   Kind kind = Kind::Perturbed;
   std::uint64_t trial = 0;        // 0-based index of this ask
   Eigen::VectorXd z;              // perturbation applied (zero for Nominal)
@@ -95,13 +104,14 @@ class WeightPerturbation {
   // Throws std::invalid_argument on a non-finite reward, a wrong-size Ask, or (episodic) a
   // perturbed tell before any nominal reward.
   void tell(const Ask& ask, double reward);
+  void withdraw(const Ask& ask);
 
   const Eigen::VectorXd& mean() const { return w_; }
   double baseline() const { return baseline_; }
   bool has_baseline() const { return has_baseline_; }
   std::uint64_t asks() const { return asks_; }
   std::uint64_t tells() const { return tells_; }
-  std::uint64_t updates() const { return updates_; }  // perturbed tells (all tells when online)
+  std::uint64_t updates() const { return updates_; }  // tells that moved w (online: all but the first)
   const Sampler& sampler() const { return *sampler_; }
   const GradientEstimate& estimate() const { return *estimate_; }
   const WeightPerturbationConfig& config() const { return config_; }
@@ -116,7 +126,10 @@ class WeightPerturbation {
 
  private:
   void project(Eigen::Ref<Eigen::VectorXd> v) const;
-  void after_update(const Ask& ask, double reward, const Eigen::VectorXd& update);
+  Ask ask_mirrored();
+  void tell_antithetic(const Ask& ask, double reward);
+  void apply_update(const Eigen::VectorXd& z, double advantage, double observed);
+  void after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update);
 
   WeightPerturbationConfig config_;
   Eigen::VectorXd w_;
@@ -128,11 +141,21 @@ class WeightPerturbation {
   std::uint64_t asks_ = 0;
   std::uint64_t tells_ = 0;
   std::uint64_t updates_ = 0;
-  Eigen::VectorXd update_, scaled_update_;  // per-tell scratch (not state): Δw and Σ⁻¹Δw
+  // Antithetic pairing (state, saved): the pair being asked and the told Perturbed partner.
+  bool mirror_due_ = false;          // the next ask is the Mirrored partner of pair_trial_
+  std::uint64_t pair_trial_ = 0;     // trial of the pair's Perturbed ask
+  Eigen::VectorXd pair_centre_, pair_z_;
+  bool partner_told_ = false;        // partner_reward_/partner_z_ hold partner_trial_'s tell
+  std::uint64_t partner_trial_ = 0;
+  double partner_reward_ = 0.0;
+  Eigen::VectorXd partner_z_;
+  Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
 };
 
 std::string to_string(SamplerKind kind);
 SamplerKind parse_sampler_kind(const std::string& text);  // "gaussian", "shell", "reshaped", "reshaped-shell"
+std::string to_string(BaselineMode mode);
+BaselineMode parse_baseline_mode(const std::string& text);  // "online", "episodic", "antithetic"
 std::unique_ptr<Sampler> make_sampler(SamplerKind kind, std::size_t n, double sigma, double floor_fraction = 0.05,
                                       std::size_t max_dims = 20);
 

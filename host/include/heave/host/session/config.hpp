@@ -35,7 +35,10 @@ struct LearnerConfig {
   bool reshape = true;            // reshape the shell/gaussian by the gradient estimate
   double sigma = 0.05;            // perturbation size per parameter, in units of the mean's norm
   double learning_rate = 2.0;     // eta of eq. 4.1, for a reward of order 1
-  double baseline_decay = 0.8;    // exponentially decaying average baseline
+  // b in eq. 4.1: online (decaying average of past rewards, the thesis' ch. 5), episodic (the
+  // unperturbed mean's reward, every other trial) or antithetic (pairs w ± z, b = the partner's reward).
+  std::string baseline = "online";
+  double baseline_decay = 0.8;    // γ of the decaying average (online; antithetic reports it)
   double knot_bound = 1.5;        // |knot| of the mean bounded here, in units of the start's peak knot
   std::uint64_t seed = 1;
 };
