@@ -24,6 +24,8 @@ struct DemoOptions {
   bool json = false;
   bool no_plot = false;
   double noise = 1.0;
+  std::string baseline = "online";
+  double sigma = 0.05;
 };
 
 std::string default_out(const DemoOptions& o) {
@@ -50,6 +52,9 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   if (!start) throw UsageError("--start: unknown waveform '" + o.start + "' (expected sine, square or triangle)");
   if (o.flaps < 2) throw UsageError("--flaps: " + std::to_string(o.flaps) + " (expected at least 2)");
   if (!(o.noise >= 0.0)) throw UsageError("--noise: expected >= 0 (0 = noise-free, 1 = default)");
+  if (o.baseline != "online" && o.baseline != "episodic" && o.baseline != "antithetic")
+    throw UsageError("--baseline: unknown baseline '" + o.baseline + "' (expected online, episodic or antithetic)");
+  if (!(o.sigma > 0.0 && o.sigma < 1.0)) throw UsageError("--sigma: expected 0 < sigma < 1 (relative to the knots)");
   session::LearnConfig cfg;
   cfg.run_id = static_cast<std::int64_t>(o.seed);
   cfg.policy.period_s = *wing == sim::Wing::Pitching ? sim::rig::kPitchingPeriod_s : sim::rig::kNominalPeriod_s;
@@ -57,6 +62,8 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   cfg.policy.start = Waveform::preset_params(*start);
   cfg.policy.start_name = o.start;
   cfg.learner.seed = o.seed;
+  cfg.learner.baseline = o.baseline;
+  cfg.learner.sigma = o.sigma;
   cfg.learner.learning_rate *= demo::learning_rate_scale(*wing, cfg.policy.start, cfg.policy.period_s);
   cfg.stop.max_flaps = o.flaps;
   cfg.link.lcm_url = "none (in-process demo)";
@@ -100,11 +107,12 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   }
   const bool ok = in_time && s.phase() == session::Session::Phase::Done;
   if (o.json) {
-    std::printf("{\"wing\": \"%s\", \"start\": \"%s\", \"seed\": %llu, \"flaps\": %lld, \"trials\": %lld, "
+    std::printf("{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"seed\": %llu, "
+                "\"flaps\": %lld, \"trials\": %lld, "
                 "\"ok\": %s, \"outcome\": \"%s\", \"initial_reward\": %.9g, \"final_reward\": %.9g, "
                 "\"final_knots\": [%s], \"distance_to_triangle\": %.6g, \"distance_from_start\": %.6g, "
                 "\"start_distance_to_triangle\": %.6g, \"sim_time_s\": %.3f, \"wall_time_s\": %.3f, \"run_dir\": \"%s\"}\n",
-                o.wing.c_str(), o.start.c_str(), static_cast<unsigned long long>(o.seed),
+                o.wing.c_str(), o.start.c_str(), o.baseline.c_str(), o.sigma, static_cast<unsigned long long>(o.seed),
                 static_cast<long long>(s.progress().flaps), static_cast<long long>(s.progress().trials),
                 ok ? "true" : "false", s.outcome().c_str(), r0, rf, knots_text(wf, ", ").c_str(), d_tri, d_start, d0_tri,
                 rig.sim_time_s(), wall_s, dir->path().c_str());
@@ -138,6 +146,11 @@ void add_demo_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->seed, "seed of the learner and the plant")->capture_default_str();
   cmd->add_option("--out", o->out, "run directory to write (default runs/demo-WING-START-seedS-TIME)");
   cmd->add_option("--noise", o->noise, "plant noise level: 0 = none, 1 = default")->capture_default_str();
+  cmd->add_option("--baseline", o->baseline,
+                  "learner baseline: online (the thesis') | episodic | antithetic (pairs w+z, w-z; use with "
+                  "--sigma 0.1, docs/benchmarks.md)")
+      ->capture_default_str();
+  cmd->add_option("--sigma", o->sigma, "perturbation size per knot (learner.sigma)")->capture_default_str();
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
   cmd->add_flag("--no-plot", o->no_plot, "skip the PNGs");
   cmd->callback([o, &exit_code] { run_demo(*o, exit_code); });

@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "heave/host/session/config.hpp"
+#include "heave/host/weight_perturbation.hpp"
 
 namespace heave::session {
 namespace {
@@ -214,8 +215,11 @@ void validate(const LearnConfig& c) {
        std::to_string(c.learner.sigma) + " (expected 0 < sigma < 1, relative to the mean's norm)");
   need(std::isfinite(c.learner.learning_rate) && c.learner.learning_rate > 0.0, "learner.learning_rate",
        std::to_string(c.learner.learning_rate) + " (expected > 0)");
-  need(c.learner.baseline == "online" || c.learner.baseline == "episodic" || c.learner.baseline == "antithetic",
-       "learner.baseline", "'" + c.learner.baseline + "' (expected online, episodic or antithetic)");
+  try {
+    heave::learning::parse_baseline_mode(c.learner.baseline);
+  } catch (const std::invalid_argument&) {
+    need(false, "learner.baseline", "'" + c.learner.baseline + "' (expected online, episodic or antithetic)");
+  }
   need(c.learner.baseline_decay >= 0.0 && c.learner.baseline_decay < 1.0, "learner.baseline_decay",
        std::to_string(c.learner.baseline_decay) + " (expected 0 <= decay < 1)");
   need(std::isfinite(c.learner.knot_bound) && c.learner.knot_bound >= 1.0, "learner.knot_bound",

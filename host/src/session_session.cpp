@@ -119,19 +119,19 @@ void Session::command(std::int8_t cmd, double now_s) {
 std::int64_t Session::new_candidate() {
   const std::int64_t seq = next_seq_++;
   Candidate c;
-  // The host checks the rig's limits too: a draw the rig would refuse is drawn again (the learner
-  // never hears of it, which is the same as the rig never having run it).
+  // The host checks the rig's limits too: a draw the rig would refuse is withdrawn and drawn again
+  // (the same as the rig never having run it; an antithetic pair starts again).
   for (int tries = 0;; ++tries) {
     c.ask = learner_->ask();
     Waveform::Params p{};
     for (std::size_t i = 0; i < p.size(); ++i) p[i] = c.ask.policy[static_cast<Eigen::Index>(i)];
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
-    learner_->withdraw(c.ask);  // never runs (an antithetic pair starts again)
     ++host_rejected_;
     if (tries == 0 || host_rejected_ % 100 == 0)
       note("host refused a draw (" + std::to_string(host_rejected_) + " so far): " + v.front().message);
     if (tries >= 50) break;  // let the rig have the last word and say why
+    learner_->withdraw(c.ask);
   }
   candidates_.emplace(seq, std::move(c));
   return seq;
@@ -200,7 +200,7 @@ void Session::on_status(const status_t& s, double now_s) {
   auto rej = candidates_.find(s.rejected_seq);
   if (rej != candidates_.end() && rej->second.flaps == 0 && rej->second.sent) {
     note("rig rejected policy seq " + std::to_string(s.rejected_seq) + ": " + s.rejection);
-    candidates_.erase(rej);
+    forget(rej);
     if (phase_ == Phase::Priming) {
       set_phase(Phase::Failed, "the rig rejected the start policy: " + s.rejection);
       outcome_ = "the rig rejected the start policy: " + s.rejection;
@@ -221,7 +221,7 @@ void Session::on_status(const status_t& s, double now_s) {
           break;
         }
         ++fault_clears_;
-        candidates_.clear();  // what was in flight will not run
+        forget_all();  // what was in flight will not run
         command(command_t::CLEAR_FAULT, now_s);
         set_phase(Phase::Clearing, "clearing fault " + std::to_string(s.fault_code));
       } else if (s.state == status_t::IDLE) {
@@ -249,7 +249,7 @@ void Session::on_status(const status_t& s, double now_s) {
       if (s.state == status_t::FAULT || s.state == status_t::ESTOP) {
         set_phase(Phase::Paused, "rig fault " + std::to_string(s.fault_code) + ": " + s.fault_message);
       } else if (s.state == status_t::READY || s.state == status_t::IDLE) {
-        candidates_.clear();
+        forget_all();
         set_phase(Phase::WaitRig, "rig left RUNNING by itself (state " + std::to_string(s.state) + ")");
       }
       break;
@@ -347,22 +347,34 @@ void Session::drop_skipped_before(std::int64_t seq) {
     } else if (o->second.sent && o->second.flaps == 0) {
       ++skipped_;
       note("policy seq " + std::to_string(o->first) + " never ran, or its flaps never arrived");
-      o = candidates_.erase(o);
+      o = forget(o);
     } else {
       ++o;
     }
   }
 }
 
+Session::CandidateIt Session::forget(CandidateIt it) {
+  if (!it->second.told) learner_->withdraw(it->second.ask);
+  return candidates_.erase(it);
+}
+
+void Session::forget_all() {
+  for (auto it = candidates_.begin(); it != candidates_.end();) it = forget(it);
+}
+
 void Session::finish_trial(std::int64_t seq, Candidate& c) {
-  double reward = c.sum_w > 0.0 ? c.sum_wr / c.sum_w : 0.0;
-  if (config_.trial.flaps_per_trial == 1 && c.sum_w > 0.0 && c.sum_w < 1.0 && learner_->has_baseline()) {
-    // One flap, down-weighted: shrink its update by the weight (r' - b = w (r - b)).
-    reward = learner_->baseline() + c.sum_w * (reward - learner_->baseline());
-  }
+  const double raw = c.sum_w > 0.0 ? c.sum_wr / c.sum_w : 0.0;
+  // One flap, down-weighted: the learner shrinks its update by the weight (online and episodic:
+  // r' = b + w (r - b); antithetic: the pair's difference), and the log shows the reward it used.
+  const double weight = config_.trial.flaps_per_trial == 1 && c.sum_w > 0.0 && c.sum_w < 1.0 ? c.sum_w : 1.0;
+  const bool antithetic = learner_->config().baseline == heave::learning::BaselineMode::Antithetic;
+  const double reward = weight < 1.0 && !antithetic && learner_->has_baseline()
+                            ? learner_->baseline() + weight * (raw - learner_->baseline())
+                            : raw;
   c.told = true;
   if (c.sum_w > 0.0) {
-    learner_->tell(c.ask, reward);
+    learner_->tell(c.ask, raw, weight);
     trial_rewards_.push_back(reward);
     window_.push_back(reward);
     if (window_.size() > kAverageWindow) window_.pop_front();

@@ -175,7 +175,7 @@ std::unique_ptr<Session> Session::resume(RunDirectory& dir, RigPort& rig, Sessio
   if (!s->candidates_.empty()) {
     s->note("resume: abandoning " + std::to_string(s->candidates_.size()) +
             " candidate(s) in flight when the session stopped (the rig restarts from a new policy)");
-    s->candidates_.clear();
+    s->forget_all();
   }
   s->note("resume: " + std::to_string(s->progress_.flaps) + " flaps and " + std::to_string(s->progress_.trials) +
           " trials so far, continuing at policy seq " + std::to_string(s->next_seq_));

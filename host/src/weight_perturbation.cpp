@@ -1,5 +1,6 @@
 #include "heave/host/weight_perturbation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -103,7 +104,8 @@ WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
       baseline_(o.baseline_), has_baseline_(o.has_baseline_), asks_(o.asks_), tells_(o.tells_), updates_(o.updates_),
       mirror_due_(o.mirror_due_), pair_trial_(o.pair_trial_), pair_centre_(o.pair_centre_), pair_z_(o.pair_z_),
       partner_told_(o.partner_told_), partner_trial_(o.partner_trial_), partner_reward_(o.partner_reward_),
-      partner_z_(o.partner_z_), update_(o.update_), scaled_update_(o.scaled_update_), direction_(o.direction_) {}
+      partner_weight_(o.partner_weight_), partner_z_(o.partner_z_), update_(o.update_),
+      scaled_update_(o.scaled_update_), direction_(o.direction_) {}
 
 WeightPerturbation& WeightPerturbation::operator=(const WeightPerturbation& o) {
   if (this != &o) *this = WeightPerturbation(o);
@@ -158,10 +160,13 @@ void WeightPerturbation::withdraw(const Ask& a) {
     mirror_due_ = false;  // its mirror alone could never be paired
 }
 
-void WeightPerturbation::tell(const Ask& a, double reward) {
+void WeightPerturbation::tell(const Ask& a, double reward, double weight) {
   if (!std::isfinite(reward))
     throw std::invalid_argument("WeightPerturbation::tell: reward of trial " + std::to_string(a.trial) +
                                 " is not finite (" + std::to_string(reward) + "); drop the trial instead of telling it");
+  if (!(weight > 0.0 && weight <= 1.0))
+    throw std::invalid_argument("WeightPerturbation::tell: weight " + std::to_string(weight) + " of trial " +
+                                std::to_string(a.trial) + " is outside (0, 1]");
   if (a.z.size() != w_.size())
     throw std::invalid_argument("WeightPerturbation::tell: Ask has " + std::to_string(a.z.size()) +
                                 " components, learner has " + std::to_string(w_.size()));
@@ -171,7 +176,8 @@ void WeightPerturbation::tell(const Ask& a, double reward) {
                                 (a.kind == Ask::Kind::Nominal ? "nominal" : "mirrored") +
                                 " ask, which a learner with the " + to_string(config_.baseline) + " baseline never asks");
   ++tells_;
-  if (antithetic) return tell_antithetic(a, reward);
+  if (antithetic) return tell_antithetic(a, reward, weight);
+  if (weight < 1.0 && has_baseline_) reward = baseline_ + weight * (reward - baseline_);
   if (a.kind == Ask::Kind::Nominal) {
     baseline_ = reward;
     has_baseline_ = true;
@@ -189,7 +195,7 @@ void WeightPerturbation::tell(const Ask& a, double reward) {
     baseline_ = config_.baseline_decay * baseline_ + (1.0 - config_.baseline_decay) * reward;
 }
 
-void WeightPerturbation::tell_antithetic(const Ask& a, double reward) {
+void WeightPerturbation::tell_antithetic(const Ask& a, double reward, double weight) {
   // The online average is kept for baseline() only; it never enters Δw here.
   baseline_ = has_baseline_ ? config_.baseline_decay * baseline_ + (1.0 - config_.baseline_decay) * reward : reward;
   has_baseline_ = true;
@@ -197,13 +203,15 @@ void WeightPerturbation::tell_antithetic(const Ask& a, double reward) {
     partner_told_ = true;
     partner_trial_ = a.trial;
     partner_reward_ = reward;
+    partner_weight_ = weight;
     partner_z_ = a.z;
     return;
   }
   if (!partner_told_ || partner_trial_ + 1 != a.trial) return;  // its partner was dropped
   partner_told_ = false;
   direction_ = 0.5 * (partner_z_ - a.z);
-  const double half_difference = 0.5 * (partner_reward_ - reward);
+  // A pair is as trustworthy as its less trusted flap.
+  const double half_difference = std::min(partner_weight_, weight) * 0.5 * (partner_reward_ - reward);
   apply_update(direction_, half_difference, half_difference);
 }
 

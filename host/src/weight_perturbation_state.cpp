@@ -111,6 +111,7 @@ std::string WeightPerturbation::save() const {
        << "partner_told " << (partner_told_ ? 1 : 0) << '\n'
        << "partner_trial " << partner_trial_ << '\n'
        << "partner_reward " << hex_double(partner_reward_) << '\n'
+       << "partner_weight " << hex_double(partner_weight_) << '\n'
        << "partner_z " << vec(partner_z_) << '\n';
   return os.str();
 }
@@ -160,6 +161,7 @@ WeightPerturbation WeightPerturbation::restore(const std::string& text) {
     wp.partner_told_ = f.u64("partner_told") != 0;
     wp.partner_trial_ = f.u64("partner_trial");
     wp.partner_reward_ = f.num("partner_reward");
+    wp.partner_weight_ = f.num("partner_weight");
     wp.partner_z_ = parse_vec(f.str("partner_z"), "partner_z");
     const auto n = c.initial.size();
     if ((wp.mirror_due_ && (wp.pair_centre_.size() != n || wp.pair_z_.size() != n)) ||

@@ -21,3 +21,13 @@ add_test(NAME cli.waveform_exit_codes COMMAND sh -c
    { $<TARGET_FILE:heave> waveform --preset square --period 0.3 --amplitude 0.05 >/dev/null; [ $? -eq 3 ]; } && \
    { $<TARGET_FILE:heave> waveform --preset nope 2>/dev/null; [ $? -eq 2 ]; }")
 set_tests_properties(cli.waveform_exit_codes PROPERTIES LABELS cli)
+# heave demo with the antithetic baseline runs to its budget; a misspelt baseline is a usage error.
+set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_antithetic)
+add_test(NAME cli.demo_antithetic COMMAND sh -c "rm -rf '${demo_dir}' && $<TARGET_FILE:heave> demo --baseline antithetic \
+  --sigma 0.1 --flaps 60 --no-plot --json --out '${demo_dir}' 2>/dev/null")
+set_tests_properties(cli.demo_antithetic PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "\"baseline\": \"antithetic\", \"sigma\": 0.1, .*\"trials\": 60, \"ok\": true")
+add_test(NAME cli.demo_bad_baseline COMMAND sh -c
+  "$<TARGET_FILE:heave> demo --baseline paired --no-plot 2>&1 >/dev/null | grep -q \"online, episodic or antithetic\" && \
+   { $<TARGET_FILE:heave> demo --baseline paired --no-plot 2>/dev/null; [ $? -eq 2 ]; }")
+set_tests_properties(cli.demo_bad_baseline PROPERTIES LABELS cli)

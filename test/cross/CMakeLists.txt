@@ -19,8 +19,7 @@ if(CMAKE_CROSSCOMPILING)
     list(APPEND cross_targets heave-rig)
   endif()
   add_custom_target(heave_cross_tests DEPENDS ${cross_targets})
-  # Their tests are labelled `cross` by directory: gtest_discover_tests keeps only the first of
-  # several LABELS, so a per-test label would be lost.
+  # Their tests are labelled `cross` by directory, on top of each test's own labels.
   foreach(dir common firmware)
     set_property(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../${dir} APPEND PROPERTY LABELS cross)
   endforeach()

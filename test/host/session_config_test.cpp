@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "heave/host/session/config.hpp"
+#include "heave/host/session/session.hpp"
 
 namespace heave::session {
 namespace {
@@ -21,6 +22,7 @@ TEST(LearnConfig, DefaultsAreTheThesisSetting) {
   EXPECT_EQ(c.policy.start_name, "sine");
   EXPECT_EQ(c.learner.sampler, "shell");
   EXPECT_TRUE(c.learner.reshape);
+  EXPECT_EQ(c.learner.baseline, "online");
   EXPECT_EQ(c.trial.flaps_per_trial, 1);
   EXPECT_EQ(c.trial.settle_flaps, 0);
   EXPECT_EQ(c.flaps_per_candidate(), 1);
@@ -42,6 +44,7 @@ transient_weight = 0.3
 [learner]
 sampler = "gaussian"
 reshape = false
+baseline = "antithetic"
 seed = 9
 [stop]
 max_flaps = 200
@@ -57,6 +60,8 @@ trial_channel = "T"
   EXPECT_EQ(c.flaps_per_candidate(), 45);
   EXPECT_EQ(c.learner.seed, 9u);
   EXPECT_FALSE(c.learner.reshape);
+  EXPECT_EQ(c.learner.baseline, "antithetic");
+  EXPECT_EQ(Session::learner_config(c).baseline, heave::learning::BaselineMode::Antithetic);
   EXPECT_EQ(c.stop.convergence_window, 40);
   EXPECT_EQ(c.link.trial_channel, "T");
 }
@@ -76,6 +81,10 @@ TEST(LearnConfig, BadInputNamesTheKeyAndWhatIsRight) {
   EXPECT_NE(error_of("[trial]\ntransient = \"maybe\"").find("use, downweight or skip"), std::string::npos);
   EXPECT_NE(error_of("[learner]\nsigma = -1.0").find("learner.sigma"), std::string::npos);
   EXPECT_NE(error_of("[learner]\nsampler = \"uniform\"").find("gaussian or shell"), std::string::npos);
+  EXPECT_NE(error_of("[learner]\nbaseline = \"paired\"").find("learner.baseline"), std::string::npos);
+  EXPECT_NE(error_of("[learner]\nbaseline = \"paired\"").find("online, episodic or antithetic"), std::string::npos);
+  EXPECT_NE(error_of("[policy]\nperiod = 1.0").find("policy.period: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("[policy]\nperiod = 1.0").find("params"), std::string::npos);  // the known list
   EXPECT_NE(error_of("[stop]\nmax_flapz = 3").find("unknown key"), std::string::npos);
   EXPECT_NE(error_of("[stop]\nmax_flapz = 3").find("max_flaps"), std::string::npos);
   EXPECT_NE(error_of("[policy]\nparams = [1, 2]").find("exactly 5"), std::string::npos);
@@ -90,12 +99,14 @@ TEST(LearnConfig, TheConfigAsRunReadsBackTheSame) {
   c.policy.start = {0.1, 0.2, 0.3, 0.25, 0.125};
   c.trial.transient = TransientMode::Skip;
   c.learner.sigma = 0.07;
+  c.learner.baseline = "episodic";
   c.stop.max_flaps = 321;
   const LearnConfig back = parse_config(to_toml(c), "roundtrip");
   EXPECT_EQ(back.run_id, 123);
   EXPECT_EQ(back.policy.start, c.policy.start);
   EXPECT_EQ(back.trial.transient, TransientMode::Skip);
   EXPECT_EQ(back.learner.sigma, 0.07);
+  EXPECT_EQ(back.learner.baseline, "episodic");
   EXPECT_EQ(back.stop.max_flaps, 321);
   EXPECT_EQ(to_toml(back), to_toml(c));
 }

@@ -260,10 +260,14 @@ TEST(Session, EachTrialIsCreditedToThePolicyTheRigRan) {
 }
 
 // learner.baseline = "antithetic": the rig runs pairs c + z, c − z about a centre the mean had;
-// the first of a pair never moves the mean, the second does (trials.csv shows both).
-TEST(Session, AntitheticTrialsComeInMirroredPairsAndOnlyTheSecondMovesTheMean) {
-  const fs::path d = fresh_dir("antithetic");
+// the first of a pair never moves the mean, the second does (trials.csv shows both). A pair's
+// first policy that the rig rejects takes its mirror with it: the next policy starts a new pair.
+class SessionAntithetic : public ::testing::TestWithParam<std::set<std::int64_t>> {};
+
+TEST_P(SessionAntithetic, TrialsComeInMirroredPairsAndOnlyTheSecondMovesTheMean) {
+  const fs::path d = fresh_dir("antithetic" + std::to_string(GetParam().size()));
   FakeRig rig;
+  rig.reject_seq = GetParam();
   LearnConfig c = small_config(60);
   c.learner.baseline = "antithetic";
   {
@@ -293,8 +297,13 @@ TEST(Session, AntitheticTrialsComeInMirroredPairsAndOnlyTheSecondMovesTheMean) {
     EXPECT_NE(cols(r + 1, kTrialMean1), cols(r, kTrialMean1)) << "row " << r + 1 << ": the pair did not update";
     means.push_back(cols(r + 1, kTrialMean1));
   }
+  for (const auto& row : trials)
+    for (std::int64_t rejected : GetParam()) EXPECT_NE(std::stoll(row[kTrialSeq]), rejected);
   fs::remove_all(d);
 }
+
+INSTANTIATE_TEST_SUITE_P(Rejections, SessionAntithetic,
+                         ::testing::Values(std::set<std::int64_t>{}, std::set<std::int64_t>{3, 8}));
 
 // Episodic trials (thesis §4.3.2.1): settle flaps logged but not counted, the counted ones averaged.
 TEST(Session, AnEpisodicTrialIsTheMeanOfItsCountedFlaps) {

@@ -177,6 +177,32 @@ TEST(WeightPerturbationAntitheticTest, TellingAnAskOfAnotherModeIsAClearError) {
   EXPECT_THROW(parse_baseline_mode("paired"), std::invalid_argument);
 }
 
+// A down-weighted flap (a transient): the pair's update shrinks by the smaller weight; online,
+// the weight shrinks r toward the baseline, b + w (r − b), as `heave learn` always did.
+TEST(WeightPerturbationAntitheticTest, AWeightedFlapShrinksThePairsUpdateByTheSmallerWeight) {
+  auto c = antithetic(3, SamplerKind::Shell, 12);
+  c.learning_rate = 0.8;
+  WeightPerturbation wp(c);
+  const Ask plus = wp.ask(), minus = wp.ask();
+  wp.tell(plus, 3.0, 0.5);
+  wp.tell(minus, 1.0, 0.75);
+  EXPECT_TRUE(wp.mean().isApprox(Eigen::VectorXd(c.initial + 0.8 * 0.5 * 0.5 * (3.0 - 1.0) * plus.z), 1e-14));
+  EXPECT_THROW(wp.tell(wp.ask(), 1.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(wp.tell(wp.ask(), 1.0, 1.5), std::invalid_argument);
+
+  auto oc = c;
+  oc.baseline = BaselineMode::Online;
+  WeightPerturbation weighted(oc);
+  const Ask first = weighted.ask();
+  weighted.tell(first, 2.0, 0.5);  // no baseline yet: the reward as it is
+  WeightPerturbation shrunk = weighted;  // the copy keeps every piece of state
+  const Ask a = weighted.ask(), b = shrunk.ask();
+  ASSERT_EQ(a.z, b.z);
+  weighted.tell(a, 4.0, 0.25);
+  shrunk.tell(b, 2.0 + 0.25 * (4.0 - 2.0));
+  EXPECT_EQ(weighted.save(), shrunk.save());
+}
+
 // Checkpoints between any two tells, mid-pair included, continue bit-identically.
 TEST(WeightPerturbationAntitheticTest, SaveRestoreMidPairContinuesBitIdentically) {
   const Eigen::MatrixXd a = Eigen::VectorXd::LinSpaced(5, 1.0, 3.0).asDiagonal();

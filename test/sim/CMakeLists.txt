@@ -1,5 +1,4 @@
 # Plant library tests. Physics checks 1-8 of issue 3 carry the `physics` label.
-# (One label per heave_add_test: the helper passes a list as separate words, so only the first sticks.)
 heave_add_test(NAME plant_test SOURCES plant_test.cpp LIBS heave_plant LABELS unit)
 heave_add_test(NAME plant_physics_test SOURCES plant_physics_test.cpp LIBS heave_plant LABELS physics)
 heave_add_test(NAME prescribed_run_test SOURCES prescribed_run_test.cpp LIBS heave_plant LABELS physics)

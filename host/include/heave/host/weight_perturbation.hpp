@@ -19,10 +19,11 @@
 //  - Antithetic (not in the thesis; the pairing SPSA, ARS and PGPE use): asks come in pairs about
 //    one centre c, kind Perturbed with z and then kind Mirrored with −z (both projected). Telling the
 //    Mirrored one of a pair whose Perturbed reward is known applies Δw = η (r₊ − r₋)/2 · d with
-//    d = (z₊ − z₋)/2 (= z unprojected): the pair's own reward is the baseline, so the slow drift of
-//    the online average no longer enters Δw, and E[Δw] = η σ² ∇r as in the other modes (same η).
-//    baseline() is still the online average of every reward (for reporting and partial trials).
-//    A Mirrored tell without its partner's reward (dropped) changes nothing but the counters.
+//    d = (z₊ − z₋)/2 (z itself unless a bound clipped one side): the pair's own reward is the
+//    baseline, so the lag and noise of the online average never enter Δw, and E[Δw] = η σ² ∇r per
+//    update as in eq. 4.1 (a pair is two flaps, like an episodic update). baseline() is still the
+//    online average of every reward, for reporting only. A Mirrored tell without its partner's
+//    reward (dropped) moves nothing but that average and the counters.
 // withdraw(ask) forgets an Ask that will never run (the host refused it): in antithetic mode a
 // withdrawn Perturbed ask takes its mirror with it, so the next ask starts a new pair.
 // Several asks may be outstanding (a session pipelines one period ahead): each tell uses its own
@@ -101,9 +102,11 @@ class WeightPerturbation {
   ~WeightPerturbation() = default;
 
   Ask ask();
-  // Throws std::invalid_argument on a non-finite reward, a wrong-size Ask, or (episodic) a
-  // perturbed tell before any nominal reward.
-  void tell(const Ask& ask, double reward);
+  // Throws std::invalid_argument on a non-finite reward, a weight outside (0, 1], a wrong-size Ask,
+  // or (episodic) a perturbed tell before any nominal reward. `weight` < 1 trusts the trial less (a
+  // transient flap): online and episodic tell b + weight (r − b) in place of r once a baseline
+  // exists; antithetic scales the pair's update by the smaller of its two weights.
+  void tell(const Ask& ask, double reward, double weight = 1.0);
   void withdraw(const Ask& ask);
 
   const Eigen::VectorXd& mean() const { return w_; }
@@ -127,7 +130,7 @@ class WeightPerturbation {
  private:
   void project(Eigen::Ref<Eigen::VectorXd> v) const;
   Ask ask_mirrored();
-  void tell_antithetic(const Ask& ask, double reward);
+  void tell_antithetic(const Ask& ask, double reward, double weight);
   void apply_update(const Eigen::VectorXd& z, double advantage, double observed);
   void after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update);
 
@@ -148,6 +151,7 @@ class WeightPerturbation {
   bool partner_told_ = false;        // partner_reward_/partner_z_ hold partner_trial_'s tell
   std::uint64_t partner_trial_ = 0;
   double partner_reward_ = 0.0;
+  double partner_weight_ = 1.0;
   Eigen::VectorXd partner_z_;
   Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
 };

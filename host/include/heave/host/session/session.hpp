@@ -117,6 +117,9 @@ class Session {
   FlapUse classify(const heave::trial_t& msg, Candidate* c, double& weight) const;
   void finish_trial(std::int64_t seq, Candidate& c);
   void drop_skipped_before(std::int64_t seq);
+  using CandidateIt = std::map<std::int64_t, Candidate>::iterator;
+  CandidateIt forget(CandidateIt it);  // erase; an untold one is withdrawn from the learner
+  void forget_all();
   void check_stop();
   void begin_stop(const std::string& why, double now_s);
   void checkpoint();
