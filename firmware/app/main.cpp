@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -28,6 +29,7 @@ struct Args {
   std::string key_file;  // HMAC key: only signed policies/commands pass (docs/hardening.md)
   bool wait_policy = false, raw = false, no_mlock = false;
   double jitter_soak_s = 0.0;
+  double wait_policy_timeout_s = 10.0;
   int rt_priority = 0, cpu = -1;
 };
 
@@ -47,6 +49,7 @@ int run(const Args& a) {
   LoopOptions lo;
   lo.clock = a.clock == "lockstep" ? ClockMode::Lockstep : ClockMode::Realtime;
   lo.wait_policy = a.wait_policy;
+  lo.wait_policy_timeout = std::chrono::milliseconds(std::lround(a.wait_policy_timeout_s * 1000.0));
   lo.lock_memory = !a.no_mlock;
   lo.rt_priority = a.rt_priority;
   lo.cpu = a.cpu;
@@ -106,6 +109,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"realtime", "lockstep"}))
       ->capture_default_str();
   app.add_flag("--wait-policy", a.wait_policy, "lockstep: wait at each boundary for the host's next policy");
+  auto* wait_timeout = app.add_option("--wait-policy-timeout", a.wait_policy_timeout_s,
+                                      "--wait-policy gives up after this many seconds of wall time (the period "
+                                      "repeats, POLICY_LATE)")
+                           ->check(CLI::Range(0.001, 3600.0))
+                           ->capture_default_str();
   app.add_option("--jitter-soak", a.jitter_soak_s,
                  "run the realtime loop this many seconds, then print wake-up latency p50/p99/max and misses")
       ->check(CLI::Range(0.001, 86400.0));
@@ -119,6 +127,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-mlock", a.no_mlock, "skip mlockall (tests; not for the rig)");
   app.set_version_flag("--version", "heave-rig " HEAVE_VERSION_FULL);
   CLI11_PARSE(app, argc, argv);
+  if (wait_timeout->count() > 0 && !a.wait_policy) {
+    std::cerr << "heave-rig: --wait-policy-timeout applies only with --wait-policy\n";
+    return 2;
+  }
   if (a.wait_policy && a.clock != "lockstep") {
     std::cerr << "heave-rig: --wait-policy needs --clock lockstep (a realtime rig cannot pause the tank)\n";
     return 2;

@@ -55,4 +55,15 @@ TEST(HeaveRigCli, WaitPolicyNeedsLockstep) {
   EXPECT_NE(out.find("--clock lockstep"), std::string::npos) << out;
 }
 
+TEST(HeaveRigCli, WaitPolicyTimeoutNeedsWaitPolicyAndARange) {
+  int code = -1;
+  std::string out = run("--wait-policy-timeout 2 --clock lockstep --bus inproc:cli-test3 --lcm-url memq://", code);
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_NE(out.find("only with --wait-policy"), std::string::npos) << out;
+  out = run("--wait-policy --wait-policy-timeout 0 --clock lockstep --bus inproc:cli-test4 --lcm-url memq://", code);
+  EXPECT_NE(code, 0) << out;
+  EXPECT_NE(out.find("wait-policy-timeout"), std::string::npos) << out;
+  EXPECT_EQ(out.find("bus inproc"), std::string::npos) << "stopped before opening anything\n" << out;
+}
+
 }  // namespace
