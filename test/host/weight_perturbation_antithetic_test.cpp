@@ -135,7 +135,15 @@ TEST(WeightPerturbationAntitheticTest, AWithdrawnAskTakesItsMirrorWithIt) {
   EXPECT_EQ(minus.kind, Ask::Kind::Mirrored);
   EXPECT_LT((minus.z + plus.z).norm(), 1e-15);
   wp.withdraw(minus);  // a refused mirror: the next ask starts a new pair anyway
-  EXPECT_EQ(wp.ask().kind, Ask::Kind::Perturbed);
+  const Ask in_flight = wp.ask();
+  ASSERT_EQ(in_flight.kind, Ask::Kind::Perturbed);
+  // A resumed session abandons what was in flight: a restored learner whose mirror was due
+  // forgets it when the in-flight first flap is withdrawn.
+  WeightPerturbation resumed = WeightPerturbation::restore(wp.save());
+  resumed.withdraw(in_flight);
+  const Ask next = resumed.ask();
+  EXPECT_EQ(next.kind, Ask::Kind::Perturbed);
+  EXPECT_EQ(next.trial, in_flight.trial + 1);
 }
 
 // A session asks one period ahead: the next pair's first ask happens before this pair's mirror is
