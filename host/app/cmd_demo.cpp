@@ -11,6 +11,7 @@
 #include "heave/host/session/plot.hpp"
 #include "heave/host/session/progress.hpp"
 #include "heave/host/session/run_directory.hpp"
+#include "heave/host/weight_perturbation.hpp"
 
 namespace heave::cli {
 namespace {
@@ -52,8 +53,11 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   if (!start) throw UsageError("--start: unknown waveform '" + o.start + "' (expected sine, square or triangle)");
   if (o.flaps < 2) throw UsageError("--flaps: " + std::to_string(o.flaps) + " (expected at least 2)");
   if (!(o.noise >= 0.0)) throw UsageError("--noise: expected >= 0 (0 = noise-free, 1 = default)");
-  if (o.baseline != "online" && o.baseline != "episodic" && o.baseline != "antithetic")
-    throw UsageError("--baseline: unknown baseline '" + o.baseline + "' (expected online, episodic or antithetic)");
+  try {
+    learning::parse_baseline_mode(o.baseline);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--baseline: ") + e.what());
+  }
   if (!(o.sigma > 0.0 && o.sigma < 1.0)) throw UsageError("--sigma: expected 0 < sigma < 1 (relative to the knots)");
   session::LearnConfig cfg;
   cfg.run_id = static_cast<std::int64_t>(o.seed);

@@ -1,5 +1,4 @@
 // Learn config: TOML in, validated LearnConfig out, and back to TOML for the run directory.
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -46,7 +45,7 @@ const toml::table* section(const toml::table& root, std::string_view source, con
 }
 
 void check_keys(const toml::table& t, std::string_view source, const std::string& where,
-                std::initializer_list<std::string_view> known) {
+                const std::vector<std::string_view>& known) {
   for (const auto& [k, v] : t) {
     bool ok = false;
     for (auto s : known) ok = ok || k.str() == s;
@@ -74,14 +73,7 @@ class SectionReader {
     known_.push_back(key);
     return *this;
   }
-  void done() const {
-    for (const auto& [k, v] : t_) {
-      if (std::find(known_.begin(), known_.end(), k.str()) != known_.end()) continue;
-      std::string list;
-      for (auto s : known_) list += (list.empty() ? "" : ", ") + std::string(s);
-      fail(src_, name_ + "." + std::string(k.str()), "unknown key (known here: " + list + ")");
-    }
-  }
+  void done() const { check_keys(t_, src_, name_, known_); }
 
  private:
   const toml::table& t_;
@@ -217,8 +209,8 @@ void validate(const LearnConfig& c) {
        std::to_string(c.learner.learning_rate) + " (expected > 0)");
   try {
     heave::learning::parse_baseline_mode(c.learner.baseline);
-  } catch (const std::invalid_argument&) {
-    need(false, "learner.baseline", "'" + c.learner.baseline + "' (expected online, episodic or antithetic)");
+  } catch (const std::invalid_argument& e) {
+    need(false, "learner.baseline", e.what());
   }
   need(c.learner.baseline_decay >= 0.0 && c.learner.baseline_decay < 1.0, "learner.baseline_decay",
        std::to_string(c.learner.baseline_decay) + " (expected 0 <= decay < 1)");

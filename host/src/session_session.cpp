@@ -368,13 +368,10 @@ void Session::finish_trial(std::int64_t seq, Candidate& c) {
   // One flap, down-weighted: the learner shrinks its update by the weight (online and episodic:
   // r' = b + w (r - b); antithetic: the pair's difference), and the log shows the reward it used.
   const double weight = config_.trial.flaps_per_trial == 1 && c.sum_w > 0.0 && c.sum_w < 1.0 ? c.sum_w : 1.0;
-  const bool antithetic = learner_->config().baseline == heave::learning::BaselineMode::Antithetic;
-  const double reward = weight < 1.0 && !antithetic && learner_->has_baseline()
-                            ? learner_->baseline() + weight * (raw - learner_->baseline())
-                            : raw;
+  double reward = raw;
   c.told = true;
   if (c.sum_w > 0.0) {
-    learner_->tell(c.ask, raw, weight);
+    reward = learner_->tell(c.ask, raw, weight);
     trial_rewards_.push_back(reward);
     window_.push_back(reward);
     if (window_.size() > kAverageWindow) window_.pop_front();

@@ -160,7 +160,7 @@ void WeightPerturbation::withdraw(const Ask& a) {
     mirror_due_ = false;  // its mirror alone could never be paired
 }
 
-void WeightPerturbation::tell(const Ask& a, double reward, double weight) {
+double WeightPerturbation::tell(const Ask& a, double reward, double weight) {
   if (!std::isfinite(reward))
     throw std::invalid_argument("WeightPerturbation::tell: reward of trial " + std::to_string(a.trial) +
                                 " is not finite (" + std::to_string(reward) + "); drop the trial instead of telling it");
@@ -176,23 +176,27 @@ void WeightPerturbation::tell(const Ask& a, double reward, double weight) {
                                 (a.kind == Ask::Kind::Nominal ? "nominal" : "mirrored") +
                                 " ask, which a learner with the " + to_string(config_.baseline) + " baseline never asks");
   ++tells_;
-  if (antithetic) return tell_antithetic(a, reward, weight);
+  if (antithetic) {
+    tell_antithetic(a, reward, weight);
+    return reward;
+  }
   if (weight < 1.0 && has_baseline_) reward = baseline_ + weight * (reward - baseline_);
   if (a.kind == Ask::Kind::Nominal) {
     baseline_ = reward;
     has_baseline_ = true;
-    return;
+    return reward;
   }
   if (!has_baseline_) {
     if (config_.baseline == BaselineMode::Episodic)
       throw std::invalid_argument("WeightPerturbation::tell: episodic mode needs the nominal trial's reward first");
     baseline_ = reward;  // online: the first reward only starts the average
     has_baseline_ = true;
-    return;
+    return reward;
   }
   apply_update(a.z, reward - baseline_, reward);
   if (config_.baseline == BaselineMode::Online)
     baseline_ = config_.baseline_decay * baseline_ + (1.0 - config_.baseline_decay) * reward;
+  return reward;
 }
 
 void WeightPerturbation::tell_antithetic(const Ask& a, double reward, double weight) {

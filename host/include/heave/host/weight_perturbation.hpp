@@ -105,8 +105,9 @@ class WeightPerturbation {
   // Throws std::invalid_argument on a non-finite reward, a weight outside (0, 1], a wrong-size Ask,
   // or (episodic) a perturbed tell before any nominal reward. `weight` < 1 trusts the trial less (a
   // transient flap): online and episodic tell b + weight (r − b) in place of r once a baseline
-  // exists; antithetic scales the pair's update by the smaller of its two weights.
-  void tell(const Ask& ask, double reward, double weight = 1.0);
+  // exists; antithetic scales the pair's update by the smaller of its two weights. Returns the
+  // reward the learner used (r, or the shrunk b + weight (r − b)).
+  double tell(const Ask& ask, double reward, double weight = 1.0);
   void withdraw(const Ask& ask);
 
   const Eigen::VectorXd& mean() const { return w_; }
