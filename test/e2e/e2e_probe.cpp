@@ -190,6 +190,8 @@ int bad_policies(const std::string& url, double timeout_s) {
   host.until([&] { return host.status().pending_seq == 1; }, timeout_s, "policy seq 1 pending");
   host.command(heave::command_t::START);
   host.until([&] { return host.trials().size() >= 2; }, timeout_s, "two trials of policy seq 1");
+  // Lockstep flaps outrun the status rate (wall clock): the status naming seq 1 may come after them.
+  host.until([&] { return host.status().policy_seq == 1; }, timeout_s, "a HEAVE_STATUS of the rig running seq 1");
   const std::int64_t running = host.status().policy_seq;
   if (running != 1) throw Failure("the rig runs seq " + std::to_string(running) + ", expected 1");
 
