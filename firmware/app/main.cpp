@@ -126,7 +126,11 @@ int main(int argc, char** argv) {
   app.add_flag("--raw", a.raw, "publish HEAVE_RAW (every tick's samples) for logging");
   app.add_flag("--no-mlock", a.no_mlock, "skip mlockall (tests; not for the rig)");
   app.set_version_flag("--version", "heave-rig " HEAVE_VERSION_FULL);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help/--version print and succeed; every usage error is exit 2
+  }
   if (wait_timeout->count() > 0 && !a.wait_policy) {
     std::cerr << "heave-rig: --wait-policy-timeout applies only with --wait-policy\n";
     return 2;

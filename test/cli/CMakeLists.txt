@@ -31,3 +31,19 @@ add_test(NAME cli.demo_bad_baseline COMMAND sh -c
   "$<TARGET_FILE:heave> demo --baseline paired --no-plot 2>&1 >/dev/null | grep -q \"online, episodic or antithetic\" && \
    { $<TARGET_FILE:heave> demo --baseline paired --no-plot 2>/dev/null; [ $? -eq 2 ]; }")
 set_tests_properties(cli.demo_bad_baseline PROPERTIES LABELS cli)
+# A flag CLI11 refuses (out of range, unknown, malformed) is a usage error: exit 2 with the flag
+# named, like every other usage error; --help still succeeds.
+set(usage_check "$<TARGET_FILE:heave> learn --flaps -3 2>&1 >/dev/null | grep -q -- '--flaps' && \
+   { $<TARGET_FILE:heave> learn --flaps -3 2>/dev/null; [ $? -eq 2 ]; } && \
+   { $<TARGET_FILE:heave> --no-such-flag 2>/dev/null; [ $? -eq 2 ]; } && \
+   $<TARGET_FILE:heave> --help >/dev/null")
+if(TARGET heave-rig)
+  string(APPEND usage_check " && $<TARGET_FILE:heave-rig> --rt-priority 99 2>&1 >/dev/null | grep -q -- '--rt-priority' && \
+   { $<TARGET_FILE:heave-rig> --rt-priority 99 2>/dev/null; [ $? -eq 2 ]; } && $<TARGET_FILE:heave-rig> --help >/dev/null")
+endif()
+if(TARGET heave-sim)
+  string(APPEND usage_check " && { $<TARGET_FILE:heave-sim> --seed x 2>/dev/null; [ $? -eq 2 ]; } && \
+   $<TARGET_FILE:heave-sim> --help >/dev/null")
+endif()
+add_test(NAME cli.usage_errors_exit_2 COMMAND sh -c "${usage_check}")
+set_tests_properties(cli.usage_errors_exit_2 PROPERTIES LABELS cli)

@@ -95,7 +95,10 @@ struct MockRig {
       --silent[0];
     else {
       can::LinearEncoderPdo p;
-      p.counts = zero_counts + static_cast<std::int32_t>(std::lround(z() * 1e6)) + linear_jump_counts;
+      // A 32-bit counter wraps; so does the mock (the fuzzer injects jumps of any size).
+      p.counts = static_cast<std::int32_t>(static_cast<std::uint32_t>(zero_counts) +
+                                           static_cast<std::uint32_t>(std::lround(z() * 1e6)) +
+                                           static_cast<std::uint32_t>(linear_jump_counts));
       linear_jump_counts = 0;
       p.counter = stale_linear ? std::uint8_t(k - 1) : k;
       p.status = linear_signal_error ? can::LinearEncoderPdo::kSignalError : 0;
@@ -113,7 +116,8 @@ struct MockRig {
       --silent[2];
     else {
       can::LoadCellPdo p;
-      p.raw = loadcell_offset + static_cast<std::int32_t>(std::lround(force_N * loadcell_counts_per_N));
+      p.raw = static_cast<std::int32_t>(static_cast<std::uint32_t>(loadcell_offset) +
+                                        static_cast<std::uint32_t>(std::lround(force_N * loadcell_counts_per_N)));
       p.counter = k;
       p.flags = loadcell_over_range ? can::LoadCellPdo::kOverRange : 0;
       core.on_frame(can::encode(p), now_us);
