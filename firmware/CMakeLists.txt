@@ -19,6 +19,7 @@ target_link_libraries(heave_rig_core PUBLIC heave_common heave_lcmtypes tomlplus
 # rig-io: the I/O around the core (LCM link on its own thread, the 1 kHz loop) and heave-rig.
 add_library(heave_rig_io
   src/lcm_link.cpp
+  src/replay_guard.cpp
   src/control_loop.cpp
 )
 target_include_directories(heave_rig_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -34,6 +34,10 @@ inline int poll_timeout_ms(std::chrono::microseconds timeout) noexcept {
 }
 
 std::unique_ptr<Bus> open_socketcan(std::string_view uri, std::string_view ifname);
+// The socketcan: backend on a socket already set up (open_socketcan's last step; it owns fd from
+// here on). Tests hand it one end of an AF_UNIX datagram socketpair to drive the read and write
+// paths (exact CAN_MTU, CAN FD and truncated datagrams, SO_TIMESTAMP, a full queue) without AF_CAN.
+std::unique_ptr<Bus> wrap_socketcan_fd(std::string_view uri, int fd);
 std::unique_ptr<Bus> open_unix_client(std::string_view uri, std::string_view name);
 std::unique_ptr<Bus> open_inproc(std::string_view uri, std::string_view name);
 

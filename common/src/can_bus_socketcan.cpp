@@ -135,6 +135,10 @@ std::unique_ptr<Bus> open_socketcan(std::string_view uri, std::string_view ifnam
     ::close(fd);
     fail(uri, "bind(" + name + ")", err, "is the interface up? \"sudo ip link set up " + name + "\"");
   }
+  return wrap_socketcan_fd(uri, fd);
+}
+
+std::unique_ptr<Bus> wrap_socketcan_fd(std::string_view uri, int fd) {
   return std::make_unique<SocketCanBus>(std::string(uri), fd);
 }
 

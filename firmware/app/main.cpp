@@ -27,6 +27,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }  // lock-free atomic stor
 struct Args {
   std::string config, bus = "unix:@heave", lcm_url = heave::rig::kDefaultLcmUrl, clock = "realtime";
   std::string key_file;  // HMAC key: only signed policies/commands pass (docs/hardening.md)
+  std::string replay_state;  // the replay guard's state file (survives restarts)
   bool wait_policy = false, raw = false, no_mlock = false;
   double jitter_soak_s = 0.0;
   double wait_policy_timeout_s = 10.0;
@@ -63,7 +64,14 @@ int run(const Args& a) {
     link_opt.key = heave::auth::load_key_file(key_file);  // refuses a group/other-readable file
     std::cerr << "heave-rig: host link authenticated: HMAC-SHA256 key " << link_opt.key->fingerprint()
               << " from " << key_file << "\n";
+    if (!a.replay_state.empty()) {
+      (void)heave::rig::ReplayGuard(a.replay_state);  // a damaged file stops the rig before the bus opens
+      link_opt.replay_state_file = a.replay_state;
+      std::cerr << "heave-rig: replay guard kept in " << a.replay_state << "\n";
+    }
   } else {
+    if (!a.replay_state.empty())  // the package passes it always; without a key there is no guard
+      std::cerr << "heave-rig: --replay-state ignored: no key, and the guard checks signed messages only\n";
     std::cerr << "heave-rig: WARNING: NO KEY CONFIGURED: this rig ACCEPTS UNSIGNED POLICIES AND COMMANDS from "
                  "anyone on the LCM network; set link.key_file or pass --key-file (docs/hardening.md)\n";
   }
@@ -123,6 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", a.key_file,
                  "hex HMAC-SHA256 key (mode 600): accept only policies/commands signed with it")
       ->check(CLI::ExistingFile);
+  app.add_option("--replay-state", a.replay_state,
+                 "with a key: keep the replay guard in this file, so a message recorded before a restart is "
+                 "refused after it (created if missing; /var/lib/heave-rig/replay-guard in the package)");
   app.add_flag("--raw", a.raw, "publish HEAVE_RAW (every tick's samples) for logging");
   app.add_flag("--no-mlock", a.no_mlock, "skip mlockall (tests; not for the rig)");
   app.set_version_flag("--version", "heave-rig " HEAVE_VERSION_FULL);
@@ -150,6 +161,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const heave::rig::ConfigError& e) {
     std::cerr << "heave-rig: bad config: " << e.what() << "\n";
+    return 2;
+  } catch (const heave::rig::ReplayStateError& e) {
+    std::cerr << "heave-rig: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "heave-rig: " << e.what() << "\n";

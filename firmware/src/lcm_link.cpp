@@ -106,6 +106,10 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
   if (!(opt_.status_rate_hz > 0.0 && opt_.status_rate_hz <= 1000.0))
     throw std::invalid_argument("LCM link: status rate " + std::to_string(opt_.status_rate_hz) +
                                 " Hz is outside (0, 1000] Hz");
+  if (!opt_.replay_state_file.empty() && !opt_.key)
+    throw std::invalid_argument("LCM link: a replay state file (" + opt_.replay_state_file +
+                                ") needs a key: the guard checks signed messages only");
+  guard_ = ReplayGuard(opt_.replay_state_file);
   lcm_ = std::make_unique<lcm::LCM>(opt_.url);
   if (!lcm_->good())
     throw std::runtime_error("LCM link: cannot open LCM at \"" + opt_.url +
@@ -161,12 +165,9 @@ std::string LcmLink::authenticate(const heave::policy_t& msg) {
     ++counters_.unauthenticated;
     return why;
   }
-  if (guard_has_policy_ && msg.run_id == guard_policy_run_ && msg.seq <= guard_policy_seq_) {
-    ++counters_.replayed;
-    return "replayed: seq " + std::to_string(msg.seq) + " of run " + std::to_string(msg.run_id) +
-           " is not above the last accepted seq " + std::to_string(guard_policy_seq_) + " (tag valid)";
-  }
-  return "";
+  why = guard_.check_policy(msg.run_id, msg.seq);
+  if (!why.empty()) ++counters_.replayed;
+  return why;
 }
 
 std::string LcmLink::authenticate(const heave::command_t& msg) {
@@ -177,12 +178,9 @@ std::string LcmLink::authenticate(const heave::command_t& msg) {
     ++counters_.unauthenticated;
     return why;
   }
-  if (guard_has_command_ && msg.seq <= guard_command_seq_) {
-    ++counters_.replayed;
-    return "replayed: command seq " + std::to_string(msg.seq) + " is not above the last accepted seq " +
-           std::to_string(guard_command_seq_) + " (tag valid)";
-  }
-  return "";
+  why = guard_.check_command(msg.seq);
+  if (!why.empty()) ++counters_.replayed;
+  return why;
 }
 
 void LcmLink::on_policy(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -202,6 +200,21 @@ LinkDecision LcmLink::refuse(std::string reason, RejectedBy by, bool policy) {
   return LinkDecision{false, std::move(reason)};
 }
 
+// A failed rewrite does not stop the rig (the guard in memory still holds); it is counted and
+// printed once per failing streak, so a full disk is visible without flooding the journal.
+void LcmLink::note_guard_saved(bool saved) {
+  std::lock_guard lock(mutex_);
+  if (saved) {
+    guard_save_failing_ = false;
+    return;
+  }
+  ++counters_.replay_state_save_failures;
+  if (!guard_save_failing_)
+    std::fprintf(stderr, "heave-rig: replay state not saved: %s (the guard holds in memory)\n",
+                 guard_.save_error().c_str());
+  guard_save_failing_ = true;
+}
+
 void LcmLink::note_accepted() {
   std::lock_guard lock(mutex_);
   link_rejection_newest_ = false;
@@ -218,9 +231,7 @@ LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
                   true);
   const PolicyDecision d = core_.submit_policy(msg);
   if (!d.accepted) return refuse("policy seq " + std::to_string(msg.seq) + " " + d.summary(), RejectedBy::Core, true);
-  guard_has_policy_ = true;
-  guard_policy_run_ = msg.run_id;
-  guard_policy_seq_ = msg.seq;
+  note_guard_saved(guard_.accept_policy(msg.run_id, msg.seq));
   note_accepted();
   return LinkDecision{true, ""};
 }
@@ -236,8 +247,7 @@ LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
                   false);
   const CommandDecision d = core_.submit_command(msg);
   if (!d.accepted) return refuse("command seq " + std::to_string(msg.seq) + " rejected: " + d.reason, RejectedBy::Core, false);
-  guard_has_command_ = true;
-  guard_command_seq_ = msg.seq;
+  note_guard_saved(guard_.accept_command(msg.seq));
   note_accepted();
   return LinkDecision{true, ""};
 }

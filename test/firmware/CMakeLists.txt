@@ -11,5 +11,6 @@ if(TARGET config_test)
 endif()
 # rig-io: bus backends, LCM link, control loop.
 heave_add_test(NAME can_bus_test SOURCES can_bus_test.cpp LIBS heave_common LABELS unit)
+heave_add_test(NAME socketcan_bus_test SOURCES socketcan_bus_test.cpp LIBS heave_common LABELS unit)
 heave_add_test(NAME lcm_link_test SOURCES lcm_link_test.cpp LIBS heave_rig_io LABELS unit)
 heave_add_test(NAME control_loop_test SOURCES control_loop_test.cpp LIBS heave_rig_io LABELS unit)

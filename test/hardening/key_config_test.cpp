@@ -88,6 +88,24 @@ TEST(HeaveRigKey, AGoodKeyIsAnnouncedByFingerprintOnly) {
   EXPECT_EQ(out.find(kKeyHex.substr(0, 16)), std::string::npos) << "key bytes printed\n" << out;
 }
 
+TEST(HeaveRigKey, ADamagedReplayStateFileStopsTheRigBeforeTheBusOpens) {
+  const fs::path d = fresh_dir("key_cli_replay");
+  const fs::path k = write_key(d, 0600);
+  std::ofstream(d / "guard") << "not a guard\n";
+  int code = -1;
+  const std::string out = run(std::string(HEAVE_RIG_EXE) + " --key-file " + k.string() + " --replay-state " +
+                                  (d / "guard").string() + " --bus inproc:replay-test --lcm-url memq://", code);
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_NE(out.find((d / "guard").string()), std::string::npos) << out;
+  EXPECT_NE(out.find("delete it"), std::string::npos) << out;
+  EXPECT_EQ(out.find("bus inproc"), std::string::npos) << "stopped before opening the bus\n" << out;
+  // Without a key the flag has nothing to guard: a note, and the rig carries on to the bus.
+  const std::string no_key = run(std::string(HEAVE_RIG_EXE) + " --replay-state " + (d / "guard").string() +
+                                     " --bus socketcan:heavekey2 --lcm-url memq://", code);
+  EXPECT_EQ(code, 1) << no_key;
+  EXPECT_NE(no_key.find("--replay-state ignored: no key"), std::string::npos) << no_key;
+}
+
 TEST(HeaveRigKey, WithoutAKeyTheRigSaysLoudlyThatItAcceptsUnsignedCommands) {
   int code = -1;
   const std::string out = run(std::string(HEAVE_RIG_EXE) + " --bus socketcan:heavekey1 --lcm-url memq://", code);

@@ -17,6 +17,8 @@
 
 #include <heave/common/auth.hpp>
 
+#include "heave/rig/replay_guard.hpp"
+
 #include <heave/command_t.hpp>
 #include <heave/policy_t.hpp>
 #include <heave/status_t.hpp>
@@ -54,6 +56,8 @@ struct LcmLinkOptions {
   bool publish_raw = false;              // HEAVE_RAW at the tick rate
   std::size_t max_message_bytes = 4096;  // a policy or command is < 200 bytes; more is an attack or a bug
   std::optional<heave::auth::Key> key;   // when set, only signed, fresh policies and commands pass
+  // With a key: the replay guard's state file, so it survives a restart ("" = in memory only).
+  std::string replay_state_file;
 };
 
 // Why one received message was rejected before it reached the core ("" when it decoded).
@@ -73,6 +77,7 @@ struct LcmLinkCounters {
   std::uint64_t malformed = 0;  // failed decoding (fingerprint, size, body)
   std::uint64_t unauthenticated = 0;  // missing or wrong tag (key configured)
   std::uint64_t replayed = 0;         // valid tag but seq not above the last accepted one
+  std::uint64_t replay_state_save_failures = 0;  // the guard's state file could not be rewritten
   std::uint64_t trials_published = 0, status_published = 0, raw_published = 0;
 };
 
@@ -81,7 +86,8 @@ class LcmLink {
   // Fills the loop's fields of a status message (timing, deadline misses) on the LCM thread.
   using StatusDecorator = std::function<void(heave::status_t&)>;
 
-  // Throws std::runtime_error naming the URL when LCM cannot be initialised.
+  // Throws std::runtime_error naming the URL when LCM cannot be initialised, ReplayStateError when
+  // the replay state file exists but is unreadable or malformed.
   LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate = {});
   ~LcmLink();  // stops the thread
   LcmLink(const LcmLink&) = delete;
@@ -131,9 +137,9 @@ class LcmLink {
   std::string last_rejection_;
   bool link_rejection_newest_ = false;  // the newest rejection was the link's: the core never saw it
   // Replay guard (LCM thread only): the last policy and command the core accepted.
-  std::int64_t guard_policy_run_ = -1, guard_policy_seq_ = -1;
-  bool guard_has_policy_ = false, guard_has_command_ = false;
-  std::int64_t guard_command_seq_ = 0;
+  ReplayGuard guard_;
+  void note_guard_saved(bool saved);
+  bool guard_save_failing_ = false;
 };
 
 }  // namespace heave::rig
