@@ -6,6 +6,7 @@
 #   scripts/fuzz.sh 600 fuzz_policy_handler   only the named targets
 #   scripts/fuzz.sh --seeds    rewrite the seeds in fuzz/corpus/ from fuzz/make_seeds.cpp
 #   scripts/fuzz.sh --merge    add the inputs of build/fuzz/corpus/ that bring new coverage to fuzz/corpus/
+#   HEAVE_FUZZ_SEED=N          libFuzzer's -seed=N (the README's test command fixes it: see scripts/test.sh)
 # New inputs go to build/fuzz/corpus/<target> (kept between runs, never into the repository); a
 # crash or a violated invariant leaves its input in build/fuzz/artifacts/ and fails the script.
 set -euo pipefail
@@ -36,6 +37,11 @@ targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=("${targets_all[@]}")
 
 mkdir -p "$build/artifacts"
+seed_opt=()
+if [[ -n ${HEAVE_FUZZ_SEED:-} ]]; then
+  [[ $HEAVE_FUZZ_SEED =~ ^[1-9][0-9]*$ ]] || { echo "fuzz.sh: HEAVE_FUZZ_SEED must be a positive integer, got '$HEAVE_FUZZ_SEED'" >&2; exit 2; }
+  seed_opt=(-seed="$HEAVE_FUZZ_SEED")
+fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 summary=()
 for t in "${targets[@]}"; do
@@ -46,7 +52,7 @@ for t in "${targets[@]}"; do
   log=$build/$t.log
   echo "== $t: ${seconds} s"
   # -timeout: one input taking > 10 s is a hang; -rss_limit_mb guards against memory blow-ups.
-  if ! "$bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if ! "$bin/$t" "${seed_opt[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$build/artifacts/$t-" "$work" "fuzz/corpus/$t" >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz.sh: $t FAILED: the input is in $build/artifacts/ (replay: $bin/$t FILE)" >&2

@@ -7,4 +7,7 @@ cmake --preset ci
 cmake --build --preset ci
 ctest --preset ci
 scripts/sanitize.sh   # ASan+UBSan over unit/integration tests, TSan over the threaded ones (docs/hardening.md)
-scripts/fuzz.sh 30    # every libFuzzer target 30 s from its seed corpus (docs/hardening.md)
+# Every libFuzzer target 30 s from its seed corpus, with a fixed seed: each run of this command
+# tries the same inputs, so a red run is a regression, not a lucky find (docs/hardening.md; long,
+# exploring runs: scripts/fuzz.sh 1800).
+HEAVE_FUZZ_SEED=1 scripts/fuzz.sh 30

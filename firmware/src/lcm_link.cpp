@@ -200,24 +200,18 @@ LinkDecision LcmLink::refuse(std::string reason, RejectedBy by, bool policy) {
   return LinkDecision{false, std::move(reason)};
 }
 
-// A failed rewrite does not stop the rig (the guard in memory still holds); it is counted and
-// printed once per failing streak, so a full disk is visible without flooding the journal.
-void LcmLink::note_guard_saved(bool saved) {
-  std::lock_guard lock(mutex_);
-  if (saved) {
-    guard_save_failing_ = false;
-    return;
-  }
-  ++counters_.replay_state_save_failures;
-  if (!guard_save_failing_)
-    std::fprintf(stderr, "heave-rig: replay state not saved: %s (the guard holds in memory)\n",
-                 guard_.save_error().c_str());
-  guard_save_failing_ = true;
-}
-
-void LcmLink::note_accepted() {
+// A failed rewrite of the guard's file does not stop the rig (the guard in memory still holds); it
+// is counted and printed once per failing streak, so a full disk shows without flooding the journal.
+void LcmLink::note_accepted(bool guard_saved) {
   std::lock_guard lock(mutex_);
   link_rejection_newest_ = false;
+  if (!guard_saved) {
+    ++counters_.replay_state_save_failures;
+    if (!guard_save_failing_)
+      std::fprintf(stderr, "heave-rig: replay state not saved: %s (the guard holds in memory)\n",
+                   guard_.save_error().c_str());
+  }
+  guard_save_failing_ = !guard_saved;
 }
 
 LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
@@ -231,8 +225,7 @@ LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
                   true);
   const PolicyDecision d = core_.submit_policy(msg);
   if (!d.accepted) return refuse("policy seq " + std::to_string(msg.seq) + " " + d.summary(), RejectedBy::Core, true);
-  note_guard_saved(guard_.accept_policy(msg.run_id, msg.seq));
-  note_accepted();
+  note_accepted(guard_.accept_policy(msg.run_id, msg.seq));
   return LinkDecision{true, ""};
 }
 
@@ -247,8 +240,8 @@ LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
                   false);
   const CommandDecision d = core_.submit_command(msg);
   if (!d.accepted) return refuse("command seq " + std::to_string(msg.seq) + " rejected: " + d.reason, RejectedBy::Core, false);
-  note_guard_saved(guard_.accept_command(msg.seq));
-  note_accepted();
+  const bool names_run = msg.command == heave::command_t::CENTER || msg.command == heave::command_t::START;
+  note_accepted(guard_.accept_command(msg.seq, msg.run_id, names_run));
   return LinkDecision{true, ""};
 }
 

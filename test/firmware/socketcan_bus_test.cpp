@@ -43,12 +43,14 @@ struct Pair {
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0, sv) != 0) throw std::runtime_error("socketpair");
     const int on = 1;
+    bus = detail::wrap_socketcan_fd("socketcan:test0", sv[0]);  // owns sv[0] from here
+    peer = sv[1];
     if (::setsockopt(sv[0], SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) != 0 ||
         ::fcntl(sv[0], F_SETFL, ::fcntl(sv[0], F_GETFL) | O_NONBLOCK) != 0 ||
-        ::fcntl(sv[1], F_SETFL, ::fcntl(sv[1], F_GETFL) | O_NONBLOCK) != 0)
+        ::fcntl(sv[1], F_SETFL, ::fcntl(sv[1], F_GETFL) | O_NONBLOCK) != 0) {
+      ::close(peer);
       throw std::runtime_error("socket options");
-    bus = detail::wrap_socketcan_fd("socketcan:test0", sv[0]);
-    peer = sv[1];
+    }
   }
   ~Pair() { ::close(peer); }
   void put(const void* bytes, std::size_t n) const { ASSERT_EQ(::send(peer, bytes, n, 0), static_cast<ssize_t>(n)); }

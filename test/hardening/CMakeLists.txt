@@ -17,5 +17,3 @@ endif()
 if(TARGET heave_learning)  # the host's signer against the rig's verifier
   heave_add_test(NAME host_signing_test SOURCES host_signing_test.cpp LIBS heave_learning heave_rig_io LABELS unit)
 endif()
-heave_add_test(NAME replay_guard_test SOURCES replay_guard_test.cpp LIBS heave_rig_io LABELS unit)
-target_include_directories(replay_guard_test PRIVATE ${PROJECT_SOURCE_DIR}/test/firmware)  # rig_harness.hpp

@@ -30,7 +30,7 @@ std::string run(const std::string& cmd, int& exit_code) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / name;
+  const fs::path d = fs::path(::testing::TempDir()) / (name + "-" + std::to_string(::getpid()));  // concurrent runs
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -93,12 +93,13 @@ TEST(HeaveRigKey, ADamagedReplayStateFileStopsTheRigBeforeTheBusOpens) {
   const fs::path k = write_key(d, 0600);
   std::ofstream(d / "guard") << "not a guard\n";
   int code = -1;
+  // socketcan:<missing> would fail with exit 1 ("open_bus(...)") had the bus been opened first.
   const std::string out = run(std::string(HEAVE_RIG_EXE) + " --key-file " + k.string() + " --replay-state " +
-                                  (d / "guard").string() + " --bus inproc:replay-test --lcm-url memq://", code);
+                                  (d / "guard").string() + " --bus socketcan:heavekey3 --lcm-url memq://", code);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find((d / "guard").string()), std::string::npos) << out;
   EXPECT_NE(out.find("delete it"), std::string::npos) << out;
-  EXPECT_EQ(out.find("bus inproc"), std::string::npos) << "stopped before opening the bus\n" << out;
+  EXPECT_EQ(out.find("open_bus("), std::string::npos) << "stopped before opening the bus\n" << out;
   // Without a key the flag has nothing to guard: a note, and the rig carries on to the bus.
   const std::string no_key = run(std::string(HEAVE_RIG_EXE) + " --replay-state " + (d / "guard").string() +
                                      " --bus socketcan:heavekey2 --lcm-url memq://", code);

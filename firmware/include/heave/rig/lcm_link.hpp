@@ -117,7 +117,7 @@ class LcmLink {
   enum class RejectedBy { Decoding, Authentication, Core };
   void reject(const std::string& reason, RejectedBy by);
   LinkDecision refuse(std::string reason, RejectedBy by, bool policy);  // counts, reports, returns
-  void note_accepted();
+  void note_accepted(bool guard_saved);  // the core took it; the guard moved (and was saved?)
   // "" when the message may go to the core (no key, or a valid tag and a fresh seq).
   std::string authenticate(const heave::policy_t& msg);
   std::string authenticate(const heave::command_t& msg);
@@ -138,8 +138,7 @@ class LcmLink {
   bool link_rejection_newest_ = false;  // the newest rejection was the link's: the core never saw it
   // Replay guard (LCM thread only): the last policy and command the core accepted.
   ReplayGuard guard_;
-  void note_guard_saved(bool saved);
-  bool guard_save_failing_ = false;
+  bool guard_save_failing_ = false;  // guarded by mutex_: the last rewrite of its file failed
 };
 
 }  // namespace heave::rig
