@@ -65,8 +65,7 @@ int run(const Args& a) {
     std::cerr << "heave-rig: host link authenticated: HMAC-SHA256 key " << link_opt.key->fingerprint()
               << " from " << key_file << "\n";
     if (!a.replay_state.empty()) {
-      (void)heave::rig::ReplayGuard(a.replay_state);  // a damaged file stops the rig before the bus opens
-      link_opt.replay_state_file = a.replay_state;
+      link_opt.replay_guard = heave::rig::ReplayGuard(a.replay_state);  // a damaged file stops it here
       std::cerr << "heave-rig: replay guard kept in " << a.replay_state << "\n";
     }
   } else {

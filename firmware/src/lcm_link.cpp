@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
+#include <utility>
 
 #include "heave/rig/rig_core.hpp"
 
@@ -106,10 +107,11 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
   if (!(opt_.status_rate_hz > 0.0 && opt_.status_rate_hz <= 1000.0))
     throw std::invalid_argument("LCM link: status rate " + std::to_string(opt_.status_rate_hz) +
                                 " Hz is outside (0, 1000] Hz");
-  if (!opt_.replay_state_file.empty() && !opt_.key)
-    throw std::invalid_argument("LCM link: a replay state file (" + opt_.replay_state_file +
+  if (!opt_.replay_guard.state_file().empty() && !opt_.key)
+    throw std::invalid_argument("LCM link: a replay state file (" + opt_.replay_guard.state_file() +
                                 ") needs a key: the guard checks signed messages only");
-  guard_ = ReplayGuard(opt_.replay_state_file);
+  guard_ = std::move(opt_.replay_guard);  // the link owns it from here (LCM thread only)
+  opt_.replay_guard = ReplayGuard();
   lcm_ = std::make_unique<lcm::LCM>(opt_.url);
   if (!lcm_->good())
     throw std::runtime_error("LCM link: cannot open LCM at \"" + opt_.url +

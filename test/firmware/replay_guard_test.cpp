@@ -156,7 +156,7 @@ LcmLinkOptions options(const std::string& state_file) {
   LcmLinkOptions o;
   o.url = "memq://";
   o.key = rig_key();
-  o.replay_state_file = state_file;
+  o.replay_guard = ReplayGuard(state_file);
   return o;
 }
 
@@ -231,12 +231,12 @@ TEST(ReplayGuard, TheLinkCountsAFailedRewriteAndKeepsAcceptingFreshCommands) {
   EXPECT_EQ(link.counters().replay_state_save_failures, 2u);
 }
 
-TEST(ReplayGuard, TheLinkRefusesToStartOnADamagedStateFile) {
+TEST(ReplayGuard, NoLinkIsBuiltOnADamagedStateFileOrOnAStateFileWithoutAKey) {
   TempDir d;
   const std::string f = d.file("guard");
   write(f, "heave-replay-guard 1 0\n");
   test::Harness h;
-  EXPECT_THROW(LcmLink(h.core, options(f)), ReplayStateError);
+  EXPECT_THROW(LcmLink(h.core, options(f)), ReplayStateError);  // loading it, before the link
   LcmLinkOptions no_key = options(d.file("other"));
   no_key.key.reset();
   EXPECT_THROW(LcmLink(h.core, no_key), std::invalid_argument) << "a state file without a key is a setup error";

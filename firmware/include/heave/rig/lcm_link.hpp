@@ -56,8 +56,9 @@ struct LcmLinkOptions {
   bool publish_raw = false;              // HEAVE_RAW at the tick rate
   std::size_t max_message_bytes = 4096;  // a policy or command is < 200 bytes; more is an attack or a bug
   std::optional<heave::auth::Key> key;   // when set, only signed, fresh policies and commands pass
-  // With a key: the replay guard's state file, so it survives a restart ("" = in memory only).
-  std::string replay_state_file;
+  // With a key: the replay guard, loaded by the caller (ReplayGuard(path) keeps it in a file, so it
+  // survives a restart, and throws on a damaged one before anything opens; default: in memory).
+  ReplayGuard replay_guard;
 };
 
 // Why one received message was rejected before it reached the core ("" when it decoded).
@@ -86,8 +87,8 @@ class LcmLink {
   // Fills the loop's fields of a status message (timing, deadline misses) on the LCM thread.
   using StatusDecorator = std::function<void(heave::status_t&)>;
 
-  // Throws std::runtime_error naming the URL when LCM cannot be initialised, ReplayStateError when
-  // the replay state file exists but is unreadable or malformed.
+  // Throws std::runtime_error naming the URL when LCM cannot be initialised, std::invalid_argument
+  // for a replay guard with a state file but no key.
   LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate = {});
   ~LcmLink();  // stops the thread
   LcmLink(const LcmLink&) = delete;
