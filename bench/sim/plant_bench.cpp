@@ -13,7 +13,7 @@ PlantConfig config_for(int wing_index) {
   return PlantConfig::for_wing(wing);
 }
 
-// One prescribed 1 ms step (waveform evaluation included), per wing.
+// One prescribed 1 ms step (waveform evaluation included), per wing, and the reward's three signals read.
 void BM_PlantStepPrescribed(benchmark::State& state) {
   Plant plant(config_for(int(state.range(0))));
   plant.kick(0.5);
@@ -23,7 +23,7 @@ void BM_PlantStepPrescribed(benchmark::State& state) {
     t += rig::kTick_s;
     if (t >= 1.0) t -= 1.0;
     plant.step_prescribed(w.at(t), rig::kTick_s);
-    benchmark::DoNotOptimize(plant.truth().wing_rate_radps);
+    benchmark::DoNotOptimize(plant.reward_signals().forward_speed_mps);
   }
   state.counters["x_real_time"] = benchmark::Counter(double(state.iterations()) * rig::kTick_s,
                                                      benchmark::Counter::kIsRate);

@@ -149,7 +149,8 @@ void Waveform::build() noexcept {
 
 Waveform::State Waveform::at(double t_s) const noexcept {
   if (!well_formed_ || !std::isfinite(t_s)) return {};
-  double t = std::fmod(t_s, period_s_);
+  // Callers step through one period: skip fmod's cost when t is already in [0, T) (same result).
+  double t = t_s >= 0.0 && t_s < period_s_ ? t_s : std::fmod(t_s, period_s_);
   if (t < 0.0) t += period_s_;
   std::size_t i = static_cast<std::size_t>(t / h_);
   if (i >= N) i = N - 1;

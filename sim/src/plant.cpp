@@ -56,6 +56,7 @@ Plant::Plant(const PlantConfig& config) noexcept : config_(config) {
   inv_yaw_inertia_ = 1.0 / yaw_inertia_;
   drag_sqrt_coeff_ = 2.0 * 1.328 * std::sqrt(config_.kinematic_viscosity_m2ps / w.chord_m);
   drag_linear_coeff_ = 2.0 * 2.326 * config_.kinematic_viscosity_m2ps / w.chord_m;
+  reynolds_per_mps_ = w.chord_m / config_.kinematic_viscosity_m2ps;
   table_ = &detail::normal_force_table();
   pitch_inertia_ = w.pitch_plate_inertia_kgm2 +
                    9.0 / 128.0 * kPi * rho * std::pow(w.chord_m, 4) * wetted;
@@ -77,13 +78,20 @@ double Plant::next_uniform() noexcept {  // xoshiro256**, in (0, 1)
   return (double(result >> 11) + 0.5) * 0x1.0p-53;
 }
 
-double Plant::gaussian() noexcept {  // Box-Muller with the spare kept
+// Marsaglia's polar method with the spare kept: a point uniform in the unit disc (π/4 of the draws
+// land in it) gives two normals for one log, one root and one division, without Box-Muller's sincos.
+double Plant::gaussian() noexcept {
   if (has_spare_) { has_spare_ = false; return spare_; }
-  const double u1 = next_uniform(), u2 = next_uniform();
-  const double rad = std::sqrt(-2.0 * std::log(u1));
-  spare_ = rad * std::sin(2.0 * kPi * u2);
+  double x = 0.0, y = 0.0, s = 1.0;
+  while (s >= 1.0) {  // next_uniform() is in (0, 1), so s > 0
+    x = 2.0 * next_uniform() - 1.0;
+    y = 2.0 * next_uniform() - 1.0;
+    s = x * x + y * y;
+  }
+  const double scale = std::sqrt(-2.0 * std::log(s) / s);
+  spare_ = y * scale;
   has_spare_ = true;
-  return rad * std::cos(2.0 * kPi * u2);
+  return x * scale;
 }
 
 void Plant::advance_turbulence(double dt) noexcept {
@@ -114,11 +122,11 @@ EIGEN_ALWAYS_INLINE Col implicit_gain(const Col& h) noexcept {
   return g;
 }
 
-// Strip by strip, in order: the bits of the scalar loop this replaced.
-EIGEN_ALWAYS_INLINE double ordered_sum(const Col& x) noexcept {
-  double sum = 0.0;
-  for (int i = 0; i < Plant::kStrips; ++i) sum += x[i];
-  return sum;
+// Pairwise, in a fixed order (same bits every run): the sums sit on the spin rate's step-to-step
+// dependency chain, and a tree of adds has half the latency of adding strip by strip.
+EIGEN_ALWAYS_INLINE double strip_sum(const Col& x) noexcept {
+  static_assert(Plant::kStrips == 6, "strip_sum adds six strips");
+  return ((x[0] + x[1]) + (x[2] + x[3])) + (x[4] + x[5]);
 }
 
 // 1 / |v|; idle strips (|v| ~ 0, e.g. at rest: rare) get |v| = 1 here and no load in strip_loads.
@@ -211,7 +219,7 @@ Plant::FluidLoads Plant::strip_loads(double w_plate, double cos_p, double sin_p)
   const Col sqrt_avt = kPitching ? Col(avt.sqrt()) : Col(as_col(strips_.sqrt_r) * std::sqrt(std::abs(thetadot_)));
   const Col drag_coeff = drag_sqrt_coeff_ * sqrt_avt + drag_linear_coeff_ + wp.base_drag_coeff * avt;
   const Col drag = q * v.vt * drag_coeff;
-  const Col thrust = kPitching ? Col(fx + (suction - drag) * cos_p + drag * cos_p) : Col(fx + (suction - drag) + drag);
+  const Col thrust = kPitching ? Col(fx + suction * cos_p) : Col(fx + suction);  // fx: pitch tilt and the rubber flaps
   Col thrust_c = as_col(strips_.arm) * thrust;
   Col drag_c = kPitching ? Col(as_col(strips_.arm) * drag * cos_p) : Col(as_col(strips_.arm) * drag);
   Col fz_c = as_col(strips_.span2) * (kPitching ? Col(fz + (suction - drag) * sin_p) : fz);
@@ -219,11 +227,11 @@ Plant::FluidLoads Plant::strip_loads(double w_plate, double cos_p, double sin_p)
   for (int i = 0; !all_loaded && i < kStrips; ++i) {  // adding 0 for an idle strip = skipping it
     if (!(v.speed[i] > kIdleSpeed_mps)) thrust_c[i] = drag_c[i] = fz_c[i] = moment_c[i] = 0.0;
   }
-  out.thrust_torque_Nm = ordered_sum(thrust_c);
-  out.drag_torque_Nm = ordered_sum(drag_c);
-  out.force_z_N = ordered_sum(fz_c);
+  out.thrust_torque_Nm = strip_sum(thrust_c);
+  out.drag_torque_Nm = strip_sum(drag_c);
+  out.force_z_N = strip_sum(fz_c);
   // Centre of pressure x_cp = c (0.25 + 0.25 sin alpha) behind the leading edge.
-  if constexpr (kPitching) out.pitch_moment_Nm = ordered_sum(moment_c);
+  if constexpr (kPitching) out.pitch_moment_Nm = strip_sum(moment_c);
   return out;
 }
 
@@ -259,11 +267,11 @@ void Plant::advance_rotation(const FluidLoads& f, double dt) noexcept {
   const double inv_i = inv_yaw_inertia_;
   if (dt != rot_dt_) {  // the step is fixed in practice: these are taken once
     rot_dt_ = dt;
-    rot_den_ = 1.0 + dt * config_.bearing_viscous_Nmsprad * inv_i;
+    rot_den_ = 1.0 / (1.0 + dt * config_.bearing_viscous_Nmsprad * inv_i);
     rot_coulomb_ = dt * config_.slip_ring_friction_Nm * inv_i;
   }
   // Viscous bearing term implicitly; the slip ring's Coulomb friction stops the shaft, never reverses it.
-  double rate = (thetadot_ + dt * fluid * inv_i) / rot_den_;
+  double rate = (thetadot_ + dt * fluid * inv_i) * rot_den_;
   const double coulomb = rot_coulomb_;
   if (std::abs(rate) <= coulomb) {
     rate = 0.0;
@@ -322,12 +330,34 @@ void Plant::step_prescribed(const heave::Waveform::State& zs, double dt_s) noexc
     for (int k = 1; k <= n; ++k) substep(double(k) / double(n), dt_s / double(n));
   }
   z_ = z_new;
-  phi_ = std::asin(z_ / R);
-  const double zr = z_ / R;
-  const double cphi = std::sqrt(1.0 - zr * zr);  // cos(asin(z/R)) without the cos
-  phidot_ = cphi > 1e-6 ? zd_new / (R * cphi) : 0.0;
+  crank_from_z_ = true;  // phi and phi-dot follow from z on demand (settle_crank): an asin per step saved
   motor_torque_ = 0.0;
   finish_step(f, zd_new, zdd_new, dt_s);
+}
+
+Plant::Crank Plant::crank_from_z() const noexcept {
+  const double R = config_.yoke_radius_m;
+  const double zr = z_ / R;
+  const double cphi = std::sqrt(1.0 - zr * zr);  // cos(asin(z/R)) without the cos
+  return {std::asin(zr), cphi > 1e-6 ? zdot_ / (R * cphi) : 0.0};
+}
+
+void Plant::settle_crank() noexcept {
+  if (!crank_from_z_) return;
+  const Crank c = crank_from_z();
+  phi_ = c.angle_rad;
+  phidot_ = c.rate_radps;
+  crank_from_z_ = false;
+}
+
+Truth Plant::truth() const noexcept {
+  Truth t = truth_;
+  if (crank_from_z_) {
+    const Crank c = crank_from_z();
+    t.crank_angle_rad = c.angle_rad;
+    t.crank_rate_radps = c.rate_radps;
+  }
+  return t;
 }
 
 void Plant::kick(double rate_radps) noexcept {

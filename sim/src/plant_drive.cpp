@@ -27,6 +27,7 @@ double Plant::motor_envelope(double command_Nm) const noexcept {
 
 void Plant::step_torque(double motor_torque_Nm, double dt_s) noexcept {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return;
+  settle_crank();  // after prescribed steps, the crank state is z's
   const double R = config_.yoke_radius_m;
   const double G = config_.gear_ratio;
   const double M = config_.carriage_mass_kg + config_.wing_params.mass_kg + added_mass_kg_;
@@ -81,7 +82,7 @@ void Plant::finish_step(const FluidLoads& f, double zdot, double zddot, double d
   t.motor_torque_Nm = motor_torque_;
   t.pitch_angle_rad = pitch_;
   t.flap_angle_rad = f.flap_angle_rad;
-  t.reynolds = std::abs(t.forward_speed_mps) * w.chord_m / config_.kinematic_viscosity_m2ps;
+  t.reynolds = std::abs(t.forward_speed_mps) * reynolds_per_mps_;
 }
 
 Sensors Plant::sense() noexcept {

@@ -16,8 +16,8 @@ FlapRecord PrescribedRunner::run_flap(const heave::Waveform& waveform) noexcept 
   const long steps = std::lround(period / dt);
   integrator_.reset();
   auto sample = [this](double h) {
-    const Truth t = plant_.truth();
-    integrator_.add(h, t.forward_speed_mps, t.load_cell_force_N, t.zdot_mps);
+    const Plant::RewardSignals s = plant_.reward_signals();
+    integrator_.add(h, s.forward_speed_mps, s.load_cell_force_N, s.zdot_mps);
   };
   // The flap's samples run from its start (the previous flap's last state) to its end.
   sample(0.0);

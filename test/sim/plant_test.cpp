@@ -149,6 +149,29 @@ TEST(Plant, PrescribedZIsClippedToTheYoke) {
   EXPECT_DOUBLE_EQ(plant.truth().z_m, rig::kYokeRadius_m);
 }
 
+// Prescribed steps leave the crank to be derived from z (truth() and the next torque step do it):
+// both must see phi = asin(z / R) and phi-dot = z-dot / (R cos phi), so a switch to torque control
+// continues from where z was, with no jump.
+TEST(Plant, PrescribedStepsHandTheCrankToTheDriveTrain) {
+  Plant plant(quiet());
+  const Waveform w = Waveform::from_preset(heave::Preset::Sine, 1.0, rig::kNominalAmplitude_m);
+  for (int k = 1; k <= 130; ++k) plant.step_prescribed(w.at(k * 1e-3), 1e-3);
+  const Truth before = plant.truth();
+  const double R = rig::kYokeRadius_m;
+  EXPECT_DOUBLE_EQ(before.crank_angle_rad, std::asin(before.z_m / R));
+  EXPECT_NEAR(before.crank_rate_radps, before.zdot_mps / (R * std::cos(before.crank_angle_rad)), 1e-12);
+  const Plant::RewardSignals r = plant.reward_signals();
+  EXPECT_EQ(r.forward_speed_mps, before.forward_speed_mps);
+  EXPECT_EQ(r.load_cell_force_N, before.load_cell_force_N);
+  EXPECT_EQ(r.zdot_mps, before.zdot_mps);
+  // One unpowered 1 ms drive step: z moves by about z-dot dt (the crank kept its speed), not back to
+  // the crank's initial angle.
+  plant.step_torque(0.0, 1e-3);
+  const Truth after = plant.truth();
+  EXPECT_NEAR(after.z_m, before.z_m + before.zdot_mps * 1e-3, 2e-5);
+  EXPECT_NEAR(after.crank_rate_radps, before.crank_rate_radps, 0.05 * std::abs(before.crank_rate_radps));
+}
+
 TEST(Plant, KickAddsSpin) {
   Plant plant(quiet());
   plant.kick(0.7);

@@ -134,7 +134,15 @@ class Plant {
   void step_prescribed(const heave::Waveform::State& z, double dt_s) noexcept;
 
   Sensors sense() noexcept;             // draws sensor noise: not const
-  Truth truth() const noexcept { return truth_; }
+  Truth truth() const noexcept;
+  // The three signals the reward integrates (RewardIntegrator::add), without truth()'s crank angle (an asin
+  // per call when z is prescribed): for loops that integrate every tick.
+  struct RewardSignals {
+    double forward_speed_mps, load_cell_force_N, zdot_mps;
+  };
+  RewardSignals reward_signals() const noexcept {
+    return {truth_.forward_speed_mps, truth_.load_cell_force_N, truth_.zdot_mps};
+  }
   void kick(double rate_radps) noexcept;  // adds to the wing's spin rate
   const PlantConfig& config() const noexcept { return config_; }
 
@@ -167,6 +175,11 @@ class Plant {
   void advance_turbulence(double dt) noexcept;
   void finish_step(const FluidLoads& f, double zdot, double zddot, double dt) noexcept;
   double motor_envelope(double command_Nm) const noexcept;
+  struct Crank {
+    double angle_rad, rate_radps;
+  };
+  Crank crank_from_z() const noexcept;  // phi = asin(z / R) and phi-dot from z-dot
+  void settle_crank() noexcept;         // phi_, phidot_ from z once prescribed steps left them stale
   double gaussian() noexcept;
   double next_uniform() noexcept;
 
@@ -180,9 +193,11 @@ class Plant {
   double pitch_inertia_ = 0.0;          // plates + added inertia about the leading edges
   double drag_sqrt_coeff_ = 0.0;        // 2 * 1.328 sqrt(nu / c): skin friction of both sides
   double drag_linear_coeff_ = 0.0;      // 2 * 2.326 nu / c: its low-Re correction
+  double reynolds_per_mps_ = 0.0;       // c / nu
   // State.
   double t_ = 0.0;
   double phi_ = 0.0, phidot_ = 0.0;
+  bool crank_from_z_ = false;           // prescribed steps: phi_, phidot_ stale, z_ and zdot_ rule
   double z_ = 0.0, zdot_ = 0.0, zddot_ = 0.0;
   double theta_ = 0.0, thetadot_ = 0.0;
   double pitch_ = 0.0, pitchdot_ = 0.0;
