@@ -13,5 +13,6 @@ target_link_libraries(heave_plant PUBLIC heave_common Eigen3::Eigen PRIVATE heav
 
 add_executable(heave-sim app/heave_sim_main.cpp)
 target_link_libraries(heave-sim PRIVATE heave_plant heave_common CLI11::CLI11 heave_warnings)
-# -O3 (not in Debug builds): the strip loop gains ~8 % over -O2 (docs/benchmarks.md); no -ffast-math, so the same bits.
+# -O3 (not in Debug builds): a 1000-flap run takes 6 % less than at -O2 (docs/sim.md §4); no -ffast-math,
+# so the same bits.
 target_compile_options(heave_plant PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)

@@ -139,7 +139,8 @@ INSTANTIATE_TEST_SUITE_P(Starts, RigidLearning, ::testing::Values(Preset::Sine, 
 // Three ways of saying "clearly": (1) every pitching result is farther from every rigid result than
 // the rigid results (or the pitching ones) are from each other; (2) each wing's centroid (the mean
 // of its runs' knots) sits on its side of the sine/triangle pair (rigid nearer the triangle, pitching
-// nearer the sine; docs/sim.md §4 has the plant's optima; the pitching margin is small); (3) on the pitching wing its own learned waveform beats the rigid wing's by
+// nearer the sine; docs/sim.md §4 has the plant's optima; the pitching margin is small); (3) on the
+// pitching wing its own learned waveform beats the rigid wing's by
 // more than one flap's reward noise (3-4 %), so the rig itself could tell them apart. (On the rigid
 // wing the landscape is flat along that direction: the figure is printed, not asserted.)
 TEST(PitchingLearning, EndsAtAWaveformClearlyDifferentFromTheRigidWings) {
