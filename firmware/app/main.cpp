@@ -88,6 +88,7 @@ int run(const Args& a) {
     if (const std::string w = loop.setup_realtime(); !w.empty()) std::cerr << "heave-rig: warning: " << w << "\n";
   std::cerr << "heave-rig: bus " << bus->uri() << ", LCM " << a.lcm_url << ", clock " << a.clock
             << (a.wait_policy ? " (wait-policy)" : "") << "\n";
+  loop.set_link_wakeup(&link.wakeup());
   link.start();
   const bool safe = loop.run(g_stop);
   link.stop();

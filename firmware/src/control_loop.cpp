@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "heave/rig/rig_core.hpp"
+#include "heave/rig/wakeup.hpp"
 
 namespace heave::rig {
 namespace {
@@ -163,8 +164,21 @@ void ControlLoop::tick_and_send() noexcept {
   FrameOutbox out;
   core_.tick(now_us, out);
   bus_.send_many(out.begin(), out.count);  // SYNC + drive command in one burst
+  wake_link();
   ++iterations_;
   if (opt_.clock == ClockMode::Lockstep) sim_now_us_ += tick_period_ns_ / 1000;
+}
+
+// One signal per finished trial (published at once: the host's next policy waits on it) and one
+// per crossing of a quarter of the raw-sample queue (drained long before it fills, even in
+// lockstep far above real time); the LCM thread sleeps in between.
+void ControlLoop::wake_link() noexcept {
+  if (link_wakeup_ == nullptr) return;
+  const std::size_t trials = core_.trials_waiting();
+  const bool raw_high = core_.raw_waiting() >= RigCore::raw_capacity() / 4;
+  if (trials > trials_waiting_ || (raw_high && !raw_wake_sent_)) link_wakeup_->notify();
+  trials_waiting_ = trials;
+  raw_wake_sent_ = raw_high;
 }
 
 void ControlLoop::await_answers() noexcept {

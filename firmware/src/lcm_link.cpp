@@ -5,8 +5,11 @@
 #include <heave/raw_sample_t.hpp>
 #include <heave/trial_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <poll.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -130,13 +133,39 @@ void LcmLink::start() {
 
 void LcmLink::stop() {
   if (!running_.exchange(false)) return;
+  wakeup_.notify();  // out of poll() now, not at the next status
   if (thread_.joinable()) thread_.join();
   publish_pending();
   publish_status();
 }
 
+// Blocks until a message arrives, the loop has something to publish, or a status is due: in
+// lockstep a thread that woke every millisecond of wall time took the core of one of the two
+// processes exchanging the tick's frames (docs/benchmarks.md, "Speed").
 void LcmLink::run() {
-  while (running_.load(std::memory_order_relaxed)) service(1);
+  const int lcm_fd = lcm_->getFileno();
+  if (lcm_fd < 0) std::fprintf(stderr, "heave-rig: LCM gives no descriptor to wait on; polling every 1 ms\n");
+  bool poll_failing = false;
+  while (running_.load(std::memory_order_relaxed)) {
+    if (lcm_fd < 0) {
+      service(1);
+      continue;
+    }
+    pollfd fds[2] = {{lcm_fd, POLLIN, 0}, {wakeup_.fd(), POLLIN, 0}};
+    const int rc = ::poll(fds, 2, ms_until_status());
+    const bool failed = rc < 0 && errno != EINTR;
+    if (failed && !poll_failing)
+      std::fprintf(stderr, "heave-rig: poll on the LCM link failed: %s; polling every 1 ms\n", std::strerror(errno));
+    poll_failing = failed;
+    if (rc > 0 && (fds[1].revents & POLLIN) != 0) wakeup_.drain();
+    service(failed ? 1 : 0);  // a failing poll must not spin: LCM's own 1 ms wait paces it then
+  }
+}
+
+int LcmLink::ms_until_status() const {
+  if (status_due_) return 0;
+  const std::int64_t left_us = next_status_us_ - mono_us();
+  return left_us <= 0 ? 0 : static_cast<int>((left_us + 999) / 1000);
 }
 
 void LcmLink::service(int timeout_ms) {

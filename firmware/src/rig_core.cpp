@@ -354,6 +354,9 @@ bool RigCore::wants_next_policy() const noexcept {
 }
 std::int8_t RigCore::state() const noexcept { return impl_->state_now.load(std::memory_order_acquire); }
 std::int64_t RigCore::ticks() const noexcept { return impl_->ticks_now.load(std::memory_order_acquire); }
+std::size_t RigCore::trials_waiting() const noexcept { return impl_->trial_q.size_approx(); }
+std::size_t RigCore::raw_waiting() const noexcept { return impl_->raw_q.size_approx(); }
+std::size_t RigCore::raw_capacity() noexcept { return decltype(Impl::raw_q)::capacity(); }
 bool RigCore::pop_trial(heave::trial_t& out) noexcept { return impl_->trial_q.pop(out); }
 bool RigCore::pop_raw(heave::raw_sample_t& out) noexcept { return impl_->raw_q.pop(out); }
 const RigConfig& RigCore::config() const noexcept { return impl_->cfg; }

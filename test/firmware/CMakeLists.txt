@@ -14,4 +14,5 @@ heave_add_test(NAME can_bus_test SOURCES can_bus_test.cpp LIBS heave_common LABE
 heave_add_test(NAME socketcan_bus_test SOURCES socketcan_bus_test.cpp LIBS heave_common LABELS unit)
 heave_add_test(NAME lcm_link_test SOURCES lcm_link_test.cpp LIBS heave_rig_io LABELS unit)
 heave_add_test(NAME replay_guard_test SOURCES replay_guard_test.cpp LIBS heave_rig_io LABELS unit)
+heave_add_test(NAME wakeup_test SOURCES wakeup_test.cpp LIBS heave_rig_io LABELS unit)
 heave_add_test(NAME control_loop_test SOURCES control_loop_test.cpp LIBS heave_rig_io LABELS unit)

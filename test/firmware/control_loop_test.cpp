@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <poll.h>
+
 #include <atomic>
 #include <thread>
 
@@ -11,6 +13,7 @@
 #include "heave/rig/config.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/rig_core.hpp"
+#include "heave/rig/wakeup.hpp"
 
 namespace heave::rig {
 namespace {
@@ -100,6 +103,39 @@ TEST(ControlLoop, LockstepWithAnsweringDevicesLosesNoSamples) {
   EXPECT_EQ(st.lost_samples, 0);
   EXPECT_EQ(loop.sim_time_us(), 300 * 1000) << "lockstep time is simulated: one tick period per step";
   EXPECT_EQ(loop.compute_total().count, 300);
+}
+
+bool readable(const Wakeup& w) {
+  pollfd p{w.fd(), POLLIN, 0};
+  return ::poll(&p, 1, 0) == 1;
+}
+
+// The LCM thread sleeps between statuses; the loop must wake it before the raw queue overflows,
+// and once per crossing, not on every tick above the mark.
+TEST(ControlLoop, WakesTheLinkOnceWhenTheRawQueueReachesAQuarter) {
+  const std::string uri = unique_bus("rawwake");
+  RigCore core{RigConfig{}};  // raw_samples on: one sample queued per tick
+  auto bus = heave::can::open_bus(uri);
+  EchoDevices devices(uri);
+  LoopOptions o;
+  o.clock = ClockMode::Lockstep;
+  o.answer_timeout = 2s;
+  ControlLoop loop(core, *bus, o);
+  Wakeup wakeup;
+  loop.set_link_wakeup(&wakeup);
+  const auto mark = static_cast<int>(RigCore::raw_capacity() / 4);
+  for (int i = 0; i < mark - 1; ++i) loop.step();
+  EXPECT_FALSE(readable(wakeup)) << core.raw_waiting() << " samples waiting, below the mark " << mark;
+  loop.step();
+  ASSERT_EQ(core.raw_waiting(), static_cast<std::size_t>(mark));
+  EXPECT_TRUE(wakeup.drain()) << "the tick that reached the mark must signal";
+  for (int i = 0; i < 100; ++i) loop.step();
+  EXPECT_FALSE(readable(wakeup)) << "signalled again while still above the mark";
+  heave::raw_sample_t r;
+  while (core.pop_raw(r)) {}  // the link drained the queue
+  for (int i = 0; i < mark; ++i) loop.step();
+  EXPECT_TRUE(wakeup.drain()) << "a second crossing must signal again";
+  EXPECT_EQ(core.trials_waiting(), 0u) << "at rest (READY) no trial is produced";
 }
 
 TEST(ControlLoop, LockstepTimeoutCountsLostSamplesAndFaults) {

@@ -8,8 +8,10 @@
 #include <heave/status_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "heave/rig/config.hpp"
@@ -166,6 +168,35 @@ TEST_F(LcmLinkTest, TruncatedCommandIsRejected) {
   pump();
   EXPECT_EQ(link_.counters().commands_rejected, 1u);
   EXPECT_NE(sink_.last.rejection.find("HEAVE_COMMAND rejected"), std::string::npos) << sink_.last.rejection;
+}
+
+// The thread blocks between statuses (here 100 s apart) instead of polling every millisecond: a
+// message still wakes it at once, and stop() ends the wait at once.
+TEST(LcmLinkThread, SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce) {
+  using Clock = std::chrono::steady_clock;
+  RigCore core{RigConfig{}};
+  LcmLinkOptions o;
+  o.url = "memq://";
+  o.status_rate_hz = 0.01;
+  LcmLink link(core, o);
+  const auto wait_for = [&](auto pred) {
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (!pred() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return pred();
+  };
+  link.start();
+  ASSERT_TRUE(wait_for([&] { return link.counters().status_published == 1; })) << "the first status is due at once";
+  const std::vector<std::uint8_t> garbage(40, 0xAB);
+  link.lcm().publish("HEAVE_POLICY", garbage.data(), static_cast<unsigned>(garbage.size()));
+  ASSERT_TRUE(wait_for([&] { return link.counters().status_published == 2; }))
+      << "the rejection's status must go out when the message arrives, not at the next 100 s period";
+  EXPECT_EQ(link.counters().policies_rejected, 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(link.counters().status_published, 2u) << "nothing is due: no status until the period";
+  const auto t0 = Clock::now();
+  link.stop();
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(20)) << "stop() waited out the status period";
+  EXPECT_EQ(link.counters().status_published, 3u) << "stop() publishes a final status";
 }
 
 TEST(LcmLinkOptionsCheck, BadUrlAndRateAreNamed) {

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "heave/rig/faults.hpp"
+#include "heave/rig/wakeup.hpp"
 #include "sim_rig.hpp"
 
 namespace heave::integration {
@@ -55,6 +56,32 @@ TEST(RigPlant, CenteringSucceedsAndFindsThePlantsTrueCentre) {
   RecordProperty("centre_error_m", std::to_string(st.z_m - truth_z));
   EXPECT_LT(std::abs(truth_z), example_config().centering.settle_tolerance_m) << "yoke left at its centre";
   EXPECT_EQ(st.fault_code, 0) << st.fault_message;
+}
+
+// The loop wakes the LCM thread on exactly the ticks that finish a trial (SimRig drains the raw
+// queue every tick, so its quarter mark never signals here): checked on every tick.
+TEST(RigPlant, TheLinkIsWokenOnEveryTickThatFinishesATrialAndOnNoOther) {
+  SimRig rig(options());
+  heave::rig::Wakeup wakeup;
+  rig.loop().set_link_wakeup(&wakeup);
+  ASSERT_TRUE(rig.center()) << rig.core().status_snapshot().fault_message;
+  ASSERT_TRUE(rig.policy(1, sine()).accepted);
+  ASSERT_TRUE(rig.command(heave::command_t::START).accepted);
+  wakeup.drain();
+  int woken = 0, mismatches = 0;
+  for (int i = 0; i < 4500 && mismatches < 5; ++i) {
+    rig.step_rt();
+    const bool finished = rig.core().trials_waiting() > 0;
+    const bool signalled = wakeup.drain();
+    woken += signalled;
+    if (finished != signalled) {
+      ++mismatches;
+      ADD_FAILURE() << "tick " << rig.core().ticks() << ": trial finished " << finished << ", signalled " << signalled;
+    }
+    rig.drain();
+  }
+  EXPECT_GE(rig.trials().size(), 3u);
+  EXPECT_EQ(static_cast<std::size_t>(woken), rig.trials().size());
 }
 
 TEST(RigPlant, SineTrackingErrorIsWithinTwoPercentOfTheAmplitude) {

@@ -13,6 +13,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -21,6 +22,7 @@
 namespace heave::rig {
 
 class RigCore;
+class Wakeup;
 
 enum class ClockMode { Realtime, Lockstep };
 
@@ -79,6 +81,9 @@ class ControlLoop {
   // polled the bus, await_answers() (returns at once when every answer is already waiting).
   void tick_and_send() noexcept;
   void await_answers() noexcept;
+  // The LCM thread's wake-up (LcmLink::wakeup()): after a tick that finished a trial, or that
+  // filled the raw-sample queue to a quarter, the loop signals it. Set before run(); null = none.
+  void set_link_wakeup(Wakeup* wakeup) noexcept { link_wakeup_ = wakeup; }
 
   // Thread-safe: fills the loop's status fields (wake latency p50/p99/max of the last interval,
   // compute max, deadline misses).
@@ -95,12 +100,16 @@ class ControlLoop {
   void wait_for_answers() noexcept;
   void wait_for_policy(const std::atomic<bool>& stop) noexcept;
   void record(double wake_us, double compute_us) noexcept;
+  void wake_link() noexcept;
 
   RigCore& core_;
   can::Bus& bus_;
   LoopOptions opt_;
   std::int64_t sim_now_us_ = 0;
   std::int64_t iterations_ = 0;
+  Wakeup* link_wakeup_ = nullptr;
+  std::size_t trials_waiting_ = 0;  // at the last wake_link(): a larger count is a new trial
+  bool raw_wake_sent_ = false;      // the raw queue stood above the mark at the last wake_link()
   bool answers_drained_ = false;      // lockstep: every device answered and the bus was read empty
   bool policy_wait_gave_up_ = false;  // --wait-policy timed out at this boundary: run it late, once
   std::int64_t tick_period_ns_;

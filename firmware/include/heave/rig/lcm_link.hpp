@@ -5,6 +5,9 @@
 // RigCore::submit_policy / submit_command; trials (RigCore::pop_trial) are published on HEAVE_TRIAL
 // as soon as the tick produces them, HEAVE_STATUS at the configured rate and at once after a
 // rejection (so the sender learns why within one LCM pass), optionally HEAVE_RAW.
+// The thread blocks in poll() on LCM's descriptor and on wakeup(), which the control loop
+// signals when a trial is finished or the raw-sample queue fills (ControlLoop::set_link_wakeup);
+// otherwise it wakes only when the next status is due.
 // The hand-offs with the tick are RigCore's lock-free queues; this thread never touches the bus.
 //
 // Signed messages (docs/hardening.md): with LcmLinkOptions::key set, every HEAVE_POLICY and
@@ -18,6 +21,7 @@
 #include <heave/common/auth.hpp>
 
 #include "heave/rig/replay_guard.hpp"
+#include "heave/rig/wakeup.hpp"
 
 #include <heave/command_t.hpp>
 #include <heave/policy_t.hpp>
@@ -96,6 +100,8 @@ class LcmLink {
 
   void start();
   void stop();  // publishes a final status, then joins
+  // Signalled by the control loop when there is something to publish (ControlLoop::set_link_wakeup).
+  Wakeup& wakeup() noexcept { return wakeup_; }
   // One pass of the thread's work, for tests that drive the link without its thread.
   void service(int timeout_ms);
   // The whole path of one received HEAVE_POLICY / HEAVE_COMMAND payload (decode, tag, replay
@@ -123,11 +129,13 @@ class LcmLink {
   std::string authenticate(const heave::policy_t& msg);
   std::string authenticate(const heave::command_t& msg);
   void run();
+  int ms_until_status() const;  // poll timeout: 0 when a status is due
 
   RigCore& core_;
   LcmLinkOptions opt_;
   StatusDecorator decorate_;
   std::unique_ptr<lcm::LCM> lcm_;
+  Wakeup wakeup_;
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::int64_t next_status_us_ = 0;

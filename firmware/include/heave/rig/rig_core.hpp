@@ -92,6 +92,10 @@ class RigCore {
   bool wants_next_policy() const noexcept;  // RUNNING, a boundary within ~a quarter period, none pending
   std::int8_t state() const noexcept;       // status_t::IDLE ... ESTOP
   std::int64_t ticks() const noexcept;
+  // What waits for the LCM thread: trials and raw samples not yet popped.
+  std::size_t trials_waiting() const noexcept;
+  std::size_t raw_waiting() const noexcept;
+  static std::size_t raw_capacity() noexcept;
 
   // --- LCM thread (non-RT) ---
   PolicyDecision submit_policy(const heave::policy_t& msg);
