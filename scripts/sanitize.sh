@@ -19,7 +19,7 @@ asan_labels='unit|integration|physics|cli'
 # The TSan subset: the LCM thread (LcmLink), the 1 kHz loop with its device thread, the lock-free
 # queues and triple buffer between them, and heave-rig + heave-sim as processes (built with TSan).
 tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test heave-rig heave-sim)
-tsan_tests='^(SpscQueue|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses)\.'
+tsan_tests='^(SpscQueue|Wakeup|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses)\.'
 
 check_reports() {
   local dir=$1

@@ -59,6 +59,13 @@ class EchoDevices {
   std::thread thread_;
 };
 
+LoopOptions lockstep_options() {
+  LoopOptions o;
+  o.clock = ClockMode::Lockstep;
+  o.answer_timeout = 2s;  // generous: the devices are a thread on a loaded machine
+  return o;
+}
+
 TEST(LatencyHistogram, PercentilesAndExactMaximum) {
   LatencyHistogram h;
   for (int i = 1; i <= 100; ++i) h.add(i - 0.5);  // one sample in each bin 0..99
@@ -92,9 +99,7 @@ TEST(ControlLoop, LockstepWithAnsweringDevicesLosesNoSamples) {
   RigCore core{RigConfig{}};
   auto bus = heave::can::open_bus(uri);
   EchoDevices devices(uri);
-  LoopOptions o;
-  o.clock = ClockMode::Lockstep;
-  o.answer_timeout = 2s;  // generous: the devices are a thread on a loaded machine
+  const LoopOptions o = lockstep_options();
   ControlLoop loop(core, *bus, o);
   for (int i = 0; i < 300; ++i) loop.step();
   EXPECT_EQ(core.ticks(), 300);
@@ -117,9 +122,7 @@ TEST(ControlLoop, WakesTheLinkOnceWhenTheRawQueueReachesAQuarter) {
   RigCore core{RigConfig{}};  // raw_samples on: one sample queued per tick
   auto bus = heave::can::open_bus(uri);
   EchoDevices devices(uri);
-  LoopOptions o;
-  o.clock = ClockMode::Lockstep;
-  o.answer_timeout = 2s;
+  const LoopOptions o = lockstep_options();
   ControlLoop loop(core, *bus, o);
   Wakeup wakeup;
   loop.set_link_wakeup(&wakeup);
@@ -143,9 +146,7 @@ TEST(ControlLoop, LockstepTimeoutCountsLostSamplesAndFaults) {
   RigConfig cfg;
   RigCore core{cfg};
   auto bus = heave::can::open_bus(uri);
-  LoopOptions o;
-  o.clock = ClockMode::Lockstep;
-  o.answer_timeout = 2s;
+  const LoopOptions o = lockstep_options();
   ControlLoop loop(core, *bus, o);
   {
     EchoDevices devices(uri);  // first contact: from now on silence counts (rig_core.hpp)
@@ -173,9 +174,7 @@ TEST(ControlLoop, StopRequestEndsInASafeStateWithTheDriveDisabled) {
   RigCore core{RigConfig{}};
   auto bus = heave::can::open_bus(uri);
   EchoDevices devices(uri);
-  LoopOptions o;
-  o.clock = ClockMode::Lockstep;
-  o.answer_timeout = 2s;
+  const LoopOptions o = lockstep_options();
   ControlLoop loop(core, *bus, o);
   std::atomic<bool> stop{false};
   for (int i = 0; i < 50; ++i) loop.step();
