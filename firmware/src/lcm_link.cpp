@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "heave/rig/rig_core.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace heave::rig {
 namespace {
@@ -120,8 +121,8 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
     throw std::runtime_error("LCM link: cannot open LCM at \"" + opt_.url +
                              "\" (is the URL well formed, e.g. " + kDefaultLcmUrl +
                              ", and does a multicast route exist: ip route add 224.0.0.0/4 dev lo?)");
-  lcm_->subscribe(opt_.policy_channel, &LcmLink::on_policy, this);
-  lcm_->subscribe(opt_.command_channel, &LcmLink::on_command, this);
+  heave::lcm_subscribe<&LcmLink::on_policy>(*lcm_, opt_.policy_channel, this);
+  heave::lcm_subscribe<&LcmLink::on_command>(*lcm_, opt_.command_channel, this);
 }
 
 LcmLink::~LcmLink() { stop(); }

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "heave/status_t.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace heave::cli {
 namespace {
@@ -71,7 +72,7 @@ std::optional<status_t> wait_for_status(const RigStatusOptions& o) {
   if (!lcm.good())
     throw std::runtime_error("cannot open LCM at '" + o.lcm_url + "' (expected a URL like udpm://239.255.76.67:7667?ttl=1)");
   StatusCatcher catcher(o.expect_version);
-  lcm::Subscription* sub = lcm.subscribe(o.channel, &StatusCatcher::on_status, &catcher);
+  lcm::Subscription* sub = heave::lcm_subscribe<&StatusCatcher::on_status>(lcm, o.channel, &catcher);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.timeout_s);
   while (!catcher.heard()) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());

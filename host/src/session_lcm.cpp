@@ -4,6 +4,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "heave/common/lcm_subscribe.hpp"
+
 namespace heave::session {
 namespace {
 
@@ -57,8 +59,8 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
   std::unique_ptr<Session> session = make_session(port);
   LcmRunResult result;
   Handlers h(*session, result.malformed_messages);
-  lcm.subscribe(link.trial_channel, &Handlers::on_trial, &h);
-  lcm.subscribe(link.status_channel, &Handlers::on_status, &h);
+  heave::lcm_subscribe<&Handlers::on_trial>(lcm, link.trial_channel, &h);
+  heave::lcm_subscribe<&Handlers::on_status>(lcm, link.status_channel, &h);
   session->start(mono_s());
   bool stop_noted = false;
   while (!session->finished()) {

@@ -34,6 +34,7 @@
 #include "heave/common/waveform.hpp"
 #include "heave/sim/plant.hpp"
 #include "heave/sim/prescribed_run.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace {
 
@@ -61,8 +62,8 @@ class Host {
  public:
   explicit Host(const std::string& url) : lcm_(url) {
     if (!lcm_.good()) throw Failure("cannot open LCM at " + url);
-    lcm_.subscribe("HEAVE_STATUS", &Host::on_status, this);
-    lcm_.subscribe("HEAVE_TRIAL", &Host::on_trial, this);
+    heave::lcm_subscribe<&Host::on_status>(lcm_, "HEAVE_STATUS", this);
+    heave::lcm_subscribe<&Host::on_trial>(lcm_, "HEAVE_TRIAL", this);
   }
   const status_t& status() const { return status_; }
   long statuses() const { return statuses_; }

@@ -16,6 +16,7 @@
 
 #include "heave/rig/config.hpp"
 #include "heave/rig/rig_core.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace heave::rig {
 namespace {
@@ -103,7 +104,7 @@ struct StatusSink {
 class LcmLinkTest : public ::testing::Test {
  protected:
   LcmLinkTest() : core_(RigConfig{}), link_(core_, options()) {
-    link_.lcm().subscribe("HEAVE_STATUS", &StatusSink::on, &sink_);
+    heave::lcm_subscribe<&StatusSink::on>(link_.lcm(), "HEAVE_STATUS", &sink_);
   }
   static LcmLinkOptions options() {
     LcmLinkOptions o;

@@ -13,6 +13,7 @@
 
 #include "heave/rig/lcm_link.hpp"
 #include "rig_harness.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace heave::rig {
 namespace {
@@ -36,7 +37,7 @@ struct StatusSink {
 
 class SignedLink : public ::testing::Test {
  protected:
-  SignedLink() : link_(h_.core, options()) { link_.lcm().subscribe("HEAVE_STATUS", &StatusSink::on, &sink_); }
+  SignedLink() : link_(h_.core, options()) { heave::lcm_subscribe<&StatusSink::on>(link_.lcm(), "HEAVE_STATUS", &sink_); }
   static LcmLinkOptions options() {
     LcmLinkOptions o;
     o.url = "memq://";

@@ -29,6 +29,7 @@
 
 #include "heave/common/can_bus.hpp"
 #include "heave/common/waveform.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 extern char** environ;
 
@@ -106,8 +107,8 @@ struct Host {
   int statuses = 0;
   std::vector<heave::trial_t> trials;
   Host() {
-    lcm.subscribe("HEAVE_STATUS", &Host::on_status, this);
-    lcm.subscribe("HEAVE_TRIAL", &Host::on_trial, this);
+    heave::lcm_subscribe<&Host::on_status>(lcm, "HEAVE_STATUS", this);
+    heave::lcm_subscribe<&Host::on_trial>(lcm, "HEAVE_TRIAL", this);
   }
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const heave::status_t* s) {
     status = *s;
