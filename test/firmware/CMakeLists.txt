@@ -12,6 +12,7 @@ endif()
 # rig-io: bus backends, LCM link, control loop.
 heave_add_test(NAME can_bus_test SOURCES can_bus_test.cpp LIBS heave_common LABELS unit)
 heave_add_test(NAME socketcan_bus_test SOURCES socketcan_bus_test.cpp LIBS heave_common LABELS unit)
+target_include_directories(socketcan_bus_test PRIVATE ${PROJECT_SOURCE_DIR}/common/src)  # can_bus_internal.hpp
 heave_add_test(NAME lcm_link_test SOURCES lcm_link_test.cpp LIBS heave_rig_io LABELS unit)
 heave_add_test(NAME replay_guard_test SOURCES replay_guard_test.cpp LIBS heave_rig_io LABELS unit)
 heave_add_test(NAME wakeup_test SOURCES wakeup_test.cpp LIBS heave_rig_io LABELS unit)

@@ -16,7 +16,7 @@
 #include <cstring>
 #include <memory>
 
-#include "../../common/src/can_bus_internal.hpp"
+#include "can_bus_internal.hpp"  // white-box: the SocketCAN backend behind open_bus()
 
 namespace heave::can {
 namespace {
