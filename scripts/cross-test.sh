@@ -39,14 +39,18 @@ machine=$(readelf -h "$rig" | sed -n 's/^ *Machine: *//p')
 echo "cross-test: $rig: $machine"
 [[ $machine == "$elf_machine" ]] || { echo "cross-test: heave-rig is '$machine', expected '$elf_machine'" >&2; exit 1; }
 start=$SECONDS
-# Five tests spin two threads against each other (lock-free queues; the control loop with a device
-# thread): under qemu-aarch64 they stall (SpscQueue: 60 s wall, 7 s CPU, no progress; the others hit
-# the 300 s timeout), not yet explained (qemu's handling of the atomics is the suspect). They run
-# natively in the main tree; everything else of firmware/ and common/ runs here.
+# The tests that start a second thread cannot run under qemu-user here: with qemu 7.2 (Debian 12)
+# on this host a dynamically linked guest spins at 100 % CPU inside pthread_create, before its
+# clone(2), in a 4-line program too (qemu -strace shows the last call, rt_sigprocmask; a statically
+# linked build of the same program runs). Seen on aarch64 and i686 alike (2026-12-17); the earlier
+# suspect, qemu's atomics, is not needed to explain it. These tests run natively in the main tree;
+# everything else of firmware/ and common/ runs here.
 qemu_stalls='^(SpscQueue\.TwoThreadsSeeEveryItemInOrder|TripleBuffer\.ReaderGetsNewestCompleteValues'
 qemu_stalls+='|ControlLoop\.LockstepWithAnsweringDevicesLosesNoSamples|ControlLoop\.LockstepTimeoutCountsLostSamplesAndFaults'
-qemu_stalls+='|ControlLoop\.StopRequestEndsInASafeStateWithTheDriveDisabled)$'
-echo "cross-test: not under qemu (two spinning threads stall there; run natively): $qemu_stalls"
+qemu_stalls+='|ControlLoop\.StopRequestEndsInASafeStateWithTheDriveDisabled'
+qemu_stalls+='|ControlLoop\.WakesTheLinkOnceWhenTheRawQueueReachesAQuarter|Wakeup\.ANotifyFromAnotherThreadEndsAWait'
+qemu_stalls+='|LcmLinkThread\.SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce)$'
+echo "cross-test: not under qemu (a guest's pthread_create stalls there; run natively): $qemu_stalls"
 (cd "$build" && ctest -L cross -E "$qemu_stalls" --output-on-failure --timeout 300 -j 2)
 echo "cross-test: $arch tests under $qemu took $((SECONDS - start)) s"
 # The rig's .deb for this architecture: hand-written Depends (Packaging.cmake) against NEEDED.
