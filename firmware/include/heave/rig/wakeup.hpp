@@ -3,10 +3,8 @@
 // 1 kHz. In lockstep every needless wake-up of a third thread stalls the tick's round trip on a
 // 2-core machine (docs/benchmarks.md, "Speed").
 // notify() is one non-blocking write(2): it never blocks, allocates or throws, so the tick may call
-// it. One notifier thread, one waiter thread; notifications before a drain() coalesce into one.
+// it. Any thread may notify, one thread waits; notifications before a drain() coalesce into one.
 #pragma once
-
-#include <chrono>
 
 namespace heave::rig {
 
