@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::size_t n = 0;
     const std::uint8_t* p = in.take(in.u16() % 256, n);
     const std::vector<std::uint8_t> bytes = w.prepare<C>(p, n);
-    const rig::LinkDecision d = w.rig.link->receive_command(bytes.data(), bytes.size());
+    const rig::io::LinkDecision d = w.rig.link->receive_command(bytes.data(), bytes.size());
     ++sent;
     fuzz::check_decision(d);
     if (!d.accepted) continue;

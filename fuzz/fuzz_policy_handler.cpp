@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::size_t n = 0;
     const std::uint8_t* p = in.take(in.u16() % 1024, n);
     const std::vector<std::uint8_t> bytes = w.prepare<heave::policy_t>(p, n);
-    const rig::LinkDecision d = w.rig.link->receive_policy(bytes.data(), bytes.size());
+    const rig::io::LinkDecision d = w.rig.link->receive_policy(bytes.data(), bytes.size());
     ++sent;
     fuzz::check_decision(d);
     if (!d.accepted) continue;

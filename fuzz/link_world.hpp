@@ -9,7 +9,7 @@
 #pragma once
 
 #include <heave/command_t.hpp>
-#include <heave/common/auth.hpp>
+#include "heave/auth/auth.hpp"
 #include <heave/policy_t.hpp>
 
 #include <memory>
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
-#include "heave/rig/lcm_link.hpp"
+#include "heave/rig/io/lcm_link.hpp"
 #include "heave/rig/rig_core.hpp"
 
 namespace heave::fuzz {
@@ -31,7 +31,7 @@ inline const heave::auth::Key& fuzz_key() {
 struct Rig {
   heave::rig::RigConfig cfg;
   heave::rig::RigCore core{cfg};
-  std::unique_ptr<heave::rig::LcmLink> link;
+  std::unique_ptr<heave::rig::io::LcmLink> link;
   heave::rig::FrameOutbox out;
   std::int64_t t_us = 1'000'000;  // the rig's clock only moves forward, across inputs too
   void tick() {  // hands queued policies/commands to the control side (the queues never fill up)
@@ -39,10 +39,10 @@ struct Rig {
     t_us += 1000;
   }
   explicit Rig(bool keyed) {
-    heave::rig::LcmLinkOptions o;
+    heave::rig::io::LcmLinkOptions o;
     o.url = "memq://";
     if (keyed) o.key = fuzz_key();
-    link = std::make_unique<heave::rig::LcmLink>(core, o);
+    link = std::make_unique<heave::rig::io::LcmLink>(core, o);
   }
 };
 
@@ -84,7 +84,7 @@ struct LinkWorld {
 };
 
 // Every decision the link returns has a reason exactly when it rejects.
-inline void check_decision(const heave::rig::LinkDecision& d) {
+inline void check_decision(const heave::rig::io::LinkDecision& d) {
   HEAVE_FUZZ_CHECK(d.accepted == d.reason.empty());
 }
 

@@ -5,7 +5,7 @@
 #include <linux/can/error.h>
 
 #include <heave/command_t.hpp>
-#include <heave/common/auth.hpp>
+#include "heave/auth/auth.hpp"
 #include <heave/common/can_frames.hpp>
 #include <heave/common/waveform.hpp>
 #include <heave/policy_t.hpp>

@@ -8,12 +8,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim_rig.hpp"
+#include "heave/simrig/sim_rig.hpp"
 
 namespace {
 
-using heave::integration::SimRig;
-using heave::integration::SimRigOptions;
+using heave::simrig::SimRig;
+using heave::simrig::SimRigOptions;
 
 std::int64_t now_ns() {
   timespec ts;

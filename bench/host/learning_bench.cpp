@@ -1,9 +1,9 @@
 // Speed of the learning library: one reshape solve (eq. 4.16 by SLSQP) and one ask + tell.
 #include <benchmark/benchmark.h>
 
-#include "heave/host/random.hpp"
-#include "heave/host/reshape.hpp"
-#include "heave/host/weight_perturbation.hpp"
+#include "heave/learning/random.hpp"
+#include "heave/learning/reshape.hpp"
+#include "heave/learning/weight_perturbation.hpp"
 
 namespace {
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace heave {
 namespace {
@@ -165,6 +167,15 @@ Waveform::Knots Waveform::knots_m() const noexcept {
   for (std::size_t i = 0; i < N; ++i) k[i] = a_[i];
   k[N] = a_[0];
   return k;
+}
+
+Waveform::Params Waveform::to_params(std::span<const double> values) {
+  if (values.size() != kNumParams)
+    throw std::invalid_argument("a waveform has exactly " + std::to_string(kNumParams) + " shape parameters, not " +
+                                std::to_string(values.size()));
+  Params p{};
+  std::copy(values.begin(), values.end(), p.begin());
+  return p;
 }
 
 Waveform::Params Waveform::normalized_params() const noexcept {

@@ -11,11 +11,11 @@
 #include <memory>
 #include <string>
 
-#include "heave/common/auth.hpp"
+#include "heave/auth/auth.hpp"
 #include "heave/common/can_bus.hpp"
 #include "heave/rig/config.hpp"
-#include "heave/rig/control_loop.hpp"
-#include "heave/rig/lcm_link.hpp"
+#include "heave/rig/io/control_loop.hpp"
+#include "heave/rig/io/lcm_link.hpp"
 #include "heave/rig/rig_core.hpp"
 #include "heave/version.hpp"  // HEAVE_VERSION_FULL: version and git revision (cmake/Version.cmake)
 
@@ -25,7 +25,7 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }  // lock-free atomic store: async-signal-safe
 
 struct Args {
-  std::string config, bus = "unix:@heave", lcm_url = heave::rig::kDefaultLcmUrl, clock = "realtime";
+  std::string config, bus = "unix:@heave", lcm_url = heave::rig::io::kDefaultLcmUrl, clock = "realtime";
   std::string key_file;  // HMAC key: only signed policies/commands pass (docs/hardening.md)
   std::string replay_state;  // the replay guard's state file (survives restarts)
   bool wait_policy = false, raw = false, no_mlock = false;
@@ -34,7 +34,7 @@ struct Args {
   int rt_priority = 0, cpu = -1;
 };
 
-void print_soak(const heave::rig::ControlLoop& loop, double seconds) {
+void print_soak(const heave::rig::io::ControlLoop& loop, double seconds) {
   const auto w = loop.wake_latency_total(), c = loop.compute_total();
   std::printf("jitter soak: %.1f s, %lld ticks\n", seconds, static_cast<long long>(w.count));
   std::printf("wake-up latency [us]: p50 %.0f  p99 %.0f  max %.1f\n", w.p50_us, w.p99_us, w.max_us);
@@ -44,6 +44,7 @@ void print_soak(const heave::rig::ControlLoop& loop, double seconds) {
 
 int run(const Args& a) {
   using namespace heave::rig;
+  using namespace heave::rig::io;
   // Everything that can be wrong with the setup is found before the first tick.
   const RigConfig cfg = a.config.empty() ? RigConfig{} : load_config(a.config);
   if (a.config.empty()) validate_config(cfg);
@@ -65,7 +66,7 @@ int run(const Args& a) {
     std::cerr << "heave-rig: host link authenticated: HMAC-SHA256 key " << link_opt.key->fingerprint()
               << " from " << key_file << "\n";
     if (!a.replay_state.empty()) {
-      link_opt.replay_guard = heave::rig::ReplayGuard(a.replay_state);  // a damaged file stops it here
+      link_opt.replay_guard = heave::rig::io::ReplayGuard(a.replay_state);  // a damaged file stops it here
       std::cerr << "heave-rig: replay guard kept in " << a.replay_state << "\n";
     }
   } else {
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
                  "run the realtime loop this many seconds, then print wake-up latency p50/p99/max and misses")
       ->check(CLI::Range(0.001, 86400.0));
   app.add_option("--rt-priority", a.rt_priority, "SCHED_FIFO priority, 0 = off (max 49: below IRQ threads)")
-      ->check(CLI::Range(0, heave::rig::kMaxRtPriority));
+      ->check(CLI::Range(0, heave::rig::io::kMaxRtPriority));
   app.add_option("--cpu", a.cpu, "pin the control thread to this CPU (-1 = no affinity)")->check(CLI::Range(-1, 1023));
   app.add_option("--key-file", a.key_file,
                  "hex HMAC-SHA256 key (mode 600): accept only policies/commands signed with it")
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
   } catch (const heave::rig::ConfigError& e) {
     std::cerr << "heave-rig: bad config: " << e.what() << "\n";
     return 2;
-  } catch (const heave::rig::ReplayStateError& e) {
+  } catch (const heave::rig::io::ReplayStateError& e) {
     std::cerr << "heave-rig: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

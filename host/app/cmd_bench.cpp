@@ -12,7 +12,7 @@
 
 #include <unistd.h>
 
-#include "bench_report.hpp"
+#include "heave/bench/report.hpp"
 #include "commands.hpp"
 
 namespace heave::cli {

@@ -7,11 +7,12 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "demo_rig.hpp"
-#include "heave/host/session/plot.hpp"
-#include "heave/host/session/progress.hpp"
-#include "heave/host/session/run_directory.hpp"
-#include "heave/host/weight_perturbation.hpp"
+#include "heave/bench/yardsticks.hpp"
+#include "heave/simrig/session_rig.hpp"
+#include "heave/session/plot.hpp"
+#include "heave/session/progress.hpp"
+#include "heave/session/run_directory.hpp"
+#include "heave/learning/weight_perturbation.hpp"
 
 namespace heave::cli {
 namespace {
@@ -61,14 +62,14 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   if (!(o.sigma > 0.0 && o.sigma < 1.0)) throw UsageError("--sigma: expected 0 < sigma < 1 (relative to the knots)");
   session::LearnConfig cfg;
   cfg.run_id = static_cast<std::int64_t>(o.seed);
-  cfg.policy.period_s = *wing == sim::Wing::Pitching ? sim::rig::kPitchingPeriod_s : sim::rig::kNominalPeriod_s;
-  cfg.policy.amplitude_m = sim::rig::kNominalAmplitude_m;
+  cfg.policy.period_s = *wing == sim::Wing::Pitching ? rig_spec::kPitchingPeriod_s : rig_spec::kNominalPeriod_s;
+  cfg.policy.amplitude_m = rig_spec::kNominalAmplitude_m;
   cfg.policy.start = Waveform::preset_params(*start);
   cfg.policy.start_name = o.start;
   cfg.learner.seed = o.seed;
   cfg.learner.baseline = o.baseline;
   cfg.learner.sigma = o.sigma;
-  cfg.learner.learning_rate *= demo::learning_rate_scale(*wing, cfg.policy.start, cfg.policy.period_s);
+  cfg.learner.learning_rate *= bench::learning_rate_scale(*wing, cfg.policy.start, cfg.policy.period_s);
   cfg.stop.max_flaps = o.flaps;
   cfg.link.lcm_url = "none (in-process demo)";
   const std::string out = o.out.empty() ? default_out(o) : o.out;
@@ -84,11 +85,11 @@ void run_demo(const DemoOptions& o, int& exit_code) {
                "  plant + emulated CAN devices + firmware core (RigCore, lockstep) + learner, one process\n",
                o.wing.c_str(), o.start.c_str(), o.flaps, static_cast<unsigned long long>(o.seed), out.c_str());
   session::ProgressPrinter printer(stderr, session::is_terminal(stderr), 100, false);
-  demo::SimulatedRigOptions ro;
+  simrig::SessionRigOptions ro;
   ro.wing = *wing;
   ro.seed = o.seed;
   ro.noise_level = o.noise;
-  demo::SimulatedRig rig(ro);
+  simrig::SessionRig rig(ro);
   session::Session s(cfg, dir.get(), rig, &printer);
   const auto t0 = std::chrono::steady_clock::now();
   const bool in_time = rig.run(s, cfg.policy.period_s * (2.0 * o.flaps + 200.0));
@@ -98,7 +99,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   const Waveform w0(cfg.policy.start, cfg.policy.period_s, cfg.policy.amplitude_m);
   const Waveform wf = s.mean_waveform();
   const Waveform tri = Waveform::from_preset(Preset::Triangle, cfg.policy.period_s, cfg.policy.amplitude_m);
-  const double r0 = demo::noise_free_reward(*wing, w0), rf = demo::noise_free_reward(*wing, wf);
+  const double r0 = bench::noise_free_reward(*wing, w0), rf = bench::noise_free_reward(*wing, wf);
   const double d_tri = shape_distance(wf, tri), d_start = shape_distance(wf, w0), d0_tri = shape_distance(w0, tri);
   std::vector<std::filesystem::path> pngs;
   std::string plot_error;

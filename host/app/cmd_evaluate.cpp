@@ -7,7 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "evaluate_service.hpp"
+#include "heave/bench/evaluate_service.hpp"
 
 namespace heave::cli {
 namespace {

@@ -6,10 +6,10 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "heave/common/auth.hpp"
-#include "heave/host/session/lcm_session.hpp"
-#include "heave/host/session/progress.hpp"
-#include "heave/host/session/run_directory.hpp"
+#include "heave/auth/auth.hpp"
+#include "heave/session/lcm_session.hpp"
+#include "heave/session/progress.hpp"
+#include "heave/session/run_directory.hpp"
 
 namespace heave::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "heave/host/session/plot.hpp"
+#include "heave/session/plot.hpp"
 
 namespace heave::cli {
 

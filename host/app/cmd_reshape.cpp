@@ -6,7 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "heave/host/reshape.hpp"
+#include "heave/learning/reshape.hpp"
 
 namespace heave::cli {
 namespace {

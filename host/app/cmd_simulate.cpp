@@ -1,7 +1,7 @@
 // heave simulate: run a waveform on the simulated plant and print one record per flap (flap, reward,
 // both reward integrals, mean forward speed, chord Reynolds number). --prescribed imposes z exactly
-// (heave::sim::run_prescribed); the closed-loop mode (through the firmware's controller) is added by
-// the firmware issue. Output is stable: other tools parse it.
+// (heave::sim::run_prescribed); without it the waveform runs through the firmware's controller
+// (heave::simrig::run_closed_loop). Output is stable: other tools parse it.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -11,13 +11,9 @@
 #include "heave/sim/plant.hpp"
 #include "heave/sim/prescribed_run.hpp"
 #include "heave/rig/config.hpp"
+#include "heave/simrig/closed_loop.hpp"
 
 namespace heave::cli {
-
-struct ClosedLoopStats;
-std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
-                                             const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
-                                             ClosedLoopStats* stats);
 
 namespace {
 
@@ -25,8 +21,8 @@ struct SimulateOptions {
   std::string wing = "rigid";
   std::string preset;
   std::string params;
-  double period_s = sim::rig::kNominalPeriod_s;
-  double amplitude_m = sim::rig::kNominalAmplitude_m;
+  double period_s = rig_spec::kNominalPeriod_s;
+  double amplitude_m = rig_spec::kNominalAmplitude_m;
   int flaps = 10;
   int warmup_flaps = 0;
   std::uint64_t seed = 1;
@@ -54,9 +50,9 @@ Waveform::Params shape_from(const SimulateOptions& o) {
 
 void check(const SimulateOptions& o, const Waveform& w) {
   if (!(o.period_s > 0.0)) throw UsageError("--period: must be > 0 s (the rig runs 0.25 s .. 10 s)");
-  if (!(o.amplitude_m > 0.0) || o.amplitude_m > sim::rig::kYokeRadius_m)
+  if (!(o.amplitude_m > 0.0) || o.amplitude_m > rig_spec::kYokeRadius_m)
     throw UsageError("--amplitude: " + std::to_string(o.amplitude_m) + " m is outside (0, " +
-                     std::to_string(sim::rig::kYokeRadius_m) + "] m, the yoke's reach");
+                     std::to_string(rig_spec::kYokeRadius_m) + "] m, the yoke's reach");
   if (o.flaps < 1) throw UsageError("--flaps: must be >= 1");
   if (o.warmup_flaps < 0) throw UsageError("--warmup: must be >= 0");
   if (!(o.noise >= 0.0)) throw UsageError("--noise: must be >= 0 (0 = noise-free, 1 = default)");
@@ -88,9 +84,9 @@ void run(const SimulateOptions& o) {
   std::vector<sim::FlapRecord> records;
   if (o.prescribed) {
     records = sim::run_prescribed(config, w, {o.flaps, o.warmup_flaps, o.kick_radps});
-  } else {  // closed loop through the firmware core (simulate_closed_loop.cpp)
+  } else {  // closed loop through the firmware core (heave/simrig/closed_loop.hpp)
     const rig::RigConfig rig_cfg = o.rig_config.empty() ? rig::RigConfig{} : rig::load_config(o.rig_config);
-    records = run_closed_loop(config, rig_cfg, w, o.flaps, o.warmup_flaps, o.kick_radps, nullptr);
+    records = simrig::run_closed_loop(config, rig_cfg, w, o.flaps, o.warmup_flaps, o.kick_radps);
   }
   if (!o.json) std::printf("%6s %12s %12s %12s %14s %10s %5s\n", "flap", "reward", "distance_m", "work_J",
                            "mean_speed_mps", "reynolds", "flags");

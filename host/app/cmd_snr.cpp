@@ -8,10 +8,10 @@
 #include <string>
 
 #include "commands.hpp"
-#include "heave/host/gaussian_sampler.hpp"
-#include "heave/host/reshape.hpp"
-#include "heave/host/shell_sampler.hpp"
-#include "heave/host/snr.hpp"
+#include "heave/learning/gaussian_sampler.hpp"
+#include "heave/learning/reshape.hpp"
+#include "heave/learning/shell_sampler.hpp"
+#include "heave/learning/snr.hpp"
 
 namespace heave::cli {
 namespace {

@@ -80,8 +80,8 @@ void DeviceEmulator::handle(const can_frame& frame) noexcept {
 void DeviceEmulator::on_sync(std::uint8_t counter) noexcept {
   ++stats_.syncs;
   check_faults();
-  plant_.step_torque(enabled_ && !drive_faulted_ ? torque_Nm_ : 0.0, rig::kTick_s);
-  sim_time_s_ += rig::kTick_s;
+  plant_.step_torque(enabled_ && !drive_faulted_ ? torque_Nm_ : 0.0, rig_spec::kTick_s);
+  sim_time_s_ += rig_spec::kTick_s;
   send_pdos(counter);
   if (sim_time_s_ + 1e-9 >= next_heartbeat_s_) {
     send_heartbeats();

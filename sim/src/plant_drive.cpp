@@ -72,7 +72,7 @@ void Plant::finish_step(const FluidLoads& f, double zdot, double zddot, double d
   t.crank_rate_radps = phidot_;
   t.wing_angle_rad = theta_;
   t.wing_rate_radps = thetadot_;
-  t.forward_speed_mps = thetadot_ * rig::kReferenceRadius_m;
+  t.forward_speed_mps = thetadot_ * rig_spec::kReferenceRadius_m;
   // The pitching plates' mid-chord accelerates by z'' - pitch_drop: added mass and plate mass alike.
   t.fluid_force_z_N = f.force_z_N - added_mass_kg_ * (zddot - pitch_drop_mps2_);
   t.load_cell_force_N = w.mass_kg * zddot - (pitch_mass_kg_ - added_mass_kg_) * pitch_drop_mps2_ - t.fluid_force_z_N;
@@ -88,9 +88,9 @@ void Plant::finish_step(const FluidLoads& f, double zdot, double zddot, double d
 Sensors Plant::sense() noexcept {
   Sensors s;
   s.linear_counts = config_.linear_encoder_zero_counts +
-                    static_cast<std::int32_t>(std::lround(z_ / rig::kLinearEncoderCountM));
+                    static_cast<std::int32_t>(std::lround(z_ / rig_spec::kLinearEncoderCountM));
   const double revs = theta_ / kTwoPi;
-  s.rotary_counts = static_cast<std::int32_t>(std::lround(revs * double(rig::kRotaryCountsPerRev)));
+  s.rotary_counts = static_cast<std::int32_t>(std::lround(revs * double(rig_spec::kRotaryCountsPerRev)));
   const double index_revs = std::floor((theta_ - config_.rotary_index_angle_rad) / kTwoPi);
   s.rotary_index_seen = index_revs != last_index_revs_;
   last_index_revs_ = index_revs;

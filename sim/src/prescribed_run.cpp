@@ -6,12 +6,12 @@
 namespace heave::sim {
 
 PrescribedRunner::PrescribedRunner(const PlantConfig& config, double kick_radps) noexcept
-    : plant_(config), integrator_(rig::kRewardMass_kg) {
+    : plant_(config), integrator_(rig_spec::kRewardMass_kg) {
   plant_.kick(kick_radps);
 }
 
 FlapRecord PrescribedRunner::run_flap(const heave::Waveform& waveform) noexcept {
-  const double dt = rig::kTick_s;
+  const double dt = rig_spec::kTick_s;
   const double period = waveform.period_s();
   const long steps = std::lround(period / dt);
   integrator_.reset();

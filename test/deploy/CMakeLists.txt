@@ -33,18 +33,12 @@ if(TARGET heave-sim)
 endif()
 
 foreach(t package_contents unit_verify lintian install_cycle deploy_command)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh)
-    add_test(NAME deploy.${t} COMMAND ${CMAKE_COMMAND} -E env ${env} ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh)
-    set_tests_properties(deploy.${t} PROPERTIES LABELS deploy FIXTURES_REQUIRED heave_debs SKIP_RETURN_CODE 77
-                         TIMEOUT 300)
-  endif()
+  add_test(NAME deploy.${t} COMMAND ${CMAKE_COMMAND} -E env ${env} ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.sh)
+  set_tests_properties(deploy.${t} PROPERTIES LABELS deploy FIXTURES_REQUIRED heave_debs SKIP_RETURN_CODE 77
+                       TIMEOUT 300)
 endforeach()
 # lintian reads every file of both packages: 270 s measured on a 2-core machine at load 16.
-if(TEST deploy.lintian)
-  set_tests_properties(deploy.lintian PROPERTIES TIMEOUT 900)
-endif()
+set_tests_properties(deploy.lintian PROPERTIES TIMEOUT 900)
 foreach(t install_cycle deploy_command)
-  if(TEST deploy.${t})
-    set_tests_properties(deploy.${t} PROPERTIES FIXTURES_REQUIRED "heave_debs;heave_root" RUN_SERIAL ON)
-  endif()
+  set_tests_properties(deploy.${t} PROPERTIES FIXTURES_REQUIRED "heave_debs;heave_root" RUN_SERIAL ON)
 endforeach()

@@ -1,20 +1,17 @@
-# Online learning end to end (issue 6).
+# Online learning end to end.
 #  - learning_test: the whole simulated rig in one process (plant + emulated devices + RigCore in
 #    lockstep + session + learner), many seeds, against the NLopt optimum of the noise-free plant.
 #  - three_process_test.sh: heave-sim + heave-rig + heave learn over LCM udpm (ttl=0) inside a
 #    private network namespace, with the cross-process fault cases.
-if(TARGET heave_plant AND TARGET heave_rig_core)
-  heave_add_test(NAME e2e_learning_test
-                 SOURCES learning_test.cpp ${PROJECT_SOURCE_DIR}/host/app/demo_rig.cpp
-                 LIBS heave_learning heave_plant heave_rig_core
+if(TARGET heave_bench)
+  heave_add_test(NAME e2e_learning_test SOURCES learning_test.cpp LIBS heave_bench heave_simrig
                  LABELS integration learning)
-  target_include_directories(e2e_learning_test PRIVATE ${PROJECT_SOURCE_DIR}/host/app)
 endif()
 
-if(TARGET heave-sim AND TARGET heave-rig AND TARGET heave AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/three_process_test.sh)
+if(TARGET heave-sim AND TARGET heave-rig AND TARGET heave)
   # The third party of the scripts: plays the host for bad_policy, watches the rig, checks run dirs.
   add_executable(heave_e2e_probe e2e_probe.cpp)
-  target_link_libraries(heave_e2e_probe PRIVATE heave_common heave_lcmtypes heave_plant tomlplusplus::tomlplusplus
+  target_link_libraries(heave_e2e_probe PRIVATE heave_common heave_lcmtypes heave_sim tomlplusplus::tomlplusplus
                         CLI11::CLI11 heave_warnings)
   foreach(case learn resume kill_sim bad_policy)
     add_test(NAME e2e_three_process_${case}

@@ -8,8 +8,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "demo_rig.hpp"
-#include "heave/sim/rig_parameters.hpp"
+#include "heave/simrig/session_rig.hpp"
+#include "heave/bench/yardsticks.hpp"
+#include "heave/common/rig_spec.hpp"
 
 namespace heave {
 namespace {
@@ -33,7 +34,7 @@ class MeanTracker final : public session::SessionObserver {
   void on_progress(const session::Progress& p) override {
     if (flaps_to_90 >= 0 || p.trials == 0 || p.trials % kEvalEvery != 0 || p.trials == last_) return;
     last_ = p.trials;
-    if (demo::noise_free_reward(wing_, s_->mean_waveform()) >= target_) flaps_to_90 = static_cast<int>(p.flaps);
+    if (bench::noise_free_reward(wing_, s_->mean_waveform()) >= target_) flaps_to_90 = static_cast<int>(p.flaps);
   }
   int flaps_to_90 = -1;
 
@@ -47,17 +48,17 @@ class MeanTracker final : public session::SessionObserver {
 Outcome learn(sim::Wing wing, Preset start, std::uint64_t seed, double target) {
   session::LearnConfig cfg;
   cfg.run_id = static_cast<std::int64_t>(seed);
-  cfg.policy.period_s = wing == sim::Wing::Pitching ? sim::rig::kPitchingPeriod_s : sim::rig::kNominalPeriod_s;
-  cfg.policy.amplitude_m = sim::rig::kNominalAmplitude_m;
+  cfg.policy.period_s = wing == sim::Wing::Pitching ? rig_spec::kPitchingPeriod_s : rig_spec::kNominalPeriod_s;
+  cfg.policy.amplitude_m = rig_spec::kNominalAmplitude_m;
   cfg.policy.start = Waveform::preset_params(start);
   cfg.learner.seed = seed;
-  // Each wing's reward in the rigid wing's units at the start (demo::learning_rate_scale says why).
-  cfg.learner.learning_rate *= demo::learning_rate_scale(wing, cfg.policy.start, cfg.policy.period_s);
+  // Each wing's reward in the rigid wing's units at the start (bench::learning_rate_scale says why).
+  cfg.learner.learning_rate *= bench::learning_rate_scale(wing, cfg.policy.start, cfg.policy.period_s);
   cfg.stop.max_flaps = kFlaps;
-  demo::SimulatedRigOptions ro;
+  simrig::SessionRigOptions ro;
   ro.wing = wing;
   ro.seed = seed;
-  demo::SimulatedRig rig(ro);
+  simrig::SessionRig rig(ro);
   MeanTracker tracker(wing, target);
   session::Session s(cfg, nullptr, rig, &tracker);
   tracker.attach(&s);
@@ -67,14 +68,14 @@ Outcome learn(sim::Wing wing, Preset start, std::uint64_t seed, double target) {
   Outcome o;
   o.final_waveform = s.mean_waveform();
   o.start_waveform = Waveform(cfg.policy.start, cfg.policy.period_s, cfg.policy.amplitude_m);
-  o.final_reward = demo::noise_free_reward(wing, o.final_waveform);
+  o.final_reward = bench::noise_free_reward(wing, o.final_waveform);
   o.flaps_to_90 = tracker.flaps_to_90;
   return o;
 }
 
-const demo::Optimum& rigid_optimum() {
-  static const demo::Optimum best =
-      demo::best_noise_free(sim::Wing::Rigid, sim::rig::kNominalPeriod_s, sim::rig::kNominalAmplitude_m);
+const bench::Optimum& rigid_optimum() {
+  static const bench::Optimum best =
+      bench::best_noise_free(sim::Wing::Rigid, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m);
   return best;
 }
 
@@ -105,7 +106,7 @@ Waveform centroid(const std::vector<Waveform>& runs, double period_s, double amp
 class RigidLearning : public ::testing::TestWithParam<Preset> {};
 
 TEST_P(RigidLearning, ReachesNinetyPercentOfTheOptimumAndMovesTowardTheTriangle) {
-  const demo::Optimum& best = rigid_optimum();
+  const bench::Optimum& best = rigid_optimum();
   const Waveform tri = Waveform::from_preset(Preset::Triangle, 1.0, 1.0);
   std::printf("noise-free optimum (LN_BOBYQA, %d evaluations): reward %.4f, knots", best.evaluations, best.reward);
   for (double k : Waveform(best.params, 1.0, 1.0).normalized_params()) std::printf(" %.3f", k);
@@ -146,7 +147,7 @@ INSTANTIATE_TEST_SUITE_P(Starts, RigidLearning, ::testing::Values(Preset::Sine, 
 TEST(PitchingLearning, EndsAtAWaveformClearlyDifferentFromTheRigidWings) {
   constexpr int kPairs = 3;
   constexpr double kFlapNoise = 0.03;  // flap-to-flap reward noise at noise level 1 (test/sim)
-  const double T_r = sim::rig::kNominalPeriod_s, T_p = sim::rig::kPitchingPeriod_s, A = sim::rig::kNominalAmplitude_m;
+  const double T_r = rig_spec::kNominalPeriod_s, T_p = rig_spec::kPitchingPeriod_s, A = rig_spec::kNominalAmplitude_m;
   std::vector<Waveform> rigid, pitching;
   for (int seed = 1; seed <= kPairs; ++seed) {
     rigid.push_back(learn(sim::Wing::Rigid, Preset::Sine, static_cast<std::uint64_t>(seed), 1e9).final_waveform);
@@ -180,7 +181,7 @@ TEST(PitchingLearning, EndsAtAWaveformClearlyDifferentFromTheRigidWings) {
   EXPECT_LT(shape_distance(pitching_mean, sine), shape_distance(pitching_mean, tri));
 
   auto on = [A](sim::Wing wing, const Waveform& w, double period_s) {
-    return demo::noise_free_reward(wing, Waveform(w.params(), period_s, A));
+    return bench::noise_free_reward(wing, Waveform(w.params(), period_s, A));
   };
   double lead_pitching = 1e9, lead_rigid = 1e9;  // smallest relative lead of the wing's own result
   for (int i = 0; i < kPairs; ++i)

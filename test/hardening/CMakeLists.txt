@@ -1,6 +1,6 @@
-# Hardening (issue 8, docs/hardening.md): message signing and the rig's rejection paths. The
-# sanitizer runs (scripts/sanitize.sh) and the fuzz targets (fuzz/, scripts/fuzz.sh) live elsewhere.
-heave_add_test(NAME auth_test SOURCES auth_test.cpp LIBS heave_auth heave_lcmtypes LABELS unit)
+# Hardening (docs/hardening.md): message signing across the link and the rig's rejection paths
+# (heave_auth's own units are in test/auth). The sanitizer runs (scripts/sanitize.sh) and the fuzz
+# targets (fuzz/, scripts/fuzz.sh) live elsewhere.
 heave_add_test(NAME signed_link_test SOURCES signed_link_test.cpp LIBS heave_rig_io LABELS unit)
 target_include_directories(signed_link_test PRIVATE ${PROJECT_SOURCE_DIR}/test/firmware)  # rig_harness.hpp
 
@@ -14,6 +14,6 @@ if(TARGET heave)
   add_dependencies(key_config_test heave)
 endif()
 
-if(TARGET heave_learning)  # the host's signer against the rig's verifier
-  heave_add_test(NAME host_signing_test SOURCES host_signing_test.cpp LIBS heave_learning heave_rig_io LABELS unit)
+if(TARGET heave_session)  # the host's signer against the rig's verifier
+  heave_add_test(NAME host_signing_test SOURCES host_signing_test.cpp LIBS heave_session heave_rig_io LABELS unit)
 endif()

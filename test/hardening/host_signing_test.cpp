@@ -3,15 +3,15 @@
 // another one the rig refuses them with the reason. The session config carries key_file (the
 // path, never the key) through the run directory's config.toml.
 #include <gtest/gtest.h>
-#include <heave/common/auth.hpp>
+#include "heave/auth/auth.hpp"
 #include <heave/common/waveform.hpp>
 
 #include <optional>
 #include <string>
 
-#include "heave/host/session/config.hpp"
-#include "heave/host/session/lcm_session.hpp"
-#include "heave/rig/lcm_link.hpp"
+#include "heave/session/config.hpp"
+#include "heave/session/lcm_session.hpp"
+#include "heave/rig/io/lcm_link.hpp"
 #include "heave/rig/rig_core.hpp"
 
 namespace {
@@ -22,12 +22,12 @@ heave::auth::Key key(char c) { return heave::auth::parse_key_hex(std::string(64,
 
 struct RigAndHost {
   heave::rig::RigCore core{heave::rig::RigConfig{}};
-  heave::rig::LcmLink link;
+  heave::rig::io::LcmLink link;
   heave::session::LcmRigPort port;
   RigAndHost(std::optional<heave::auth::Key> rig_key, std::optional<heave::auth::Key> host_key)
       : link(core, options(std::move(rig_key))), port(link.lcm(), heave::session::LinkConfig{}, std::move(host_key)) {}
-  static heave::rig::LcmLinkOptions options(std::optional<heave::auth::Key> k) {
-    heave::rig::LcmLinkOptions o;
+  static heave::rig::io::LcmLinkOptions options(std::optional<heave::auth::Key> k) {
+    heave::rig::io::LcmLinkOptions o;
     o.url = "memq://";
     o.key = std::move(k);
     return o;

@@ -4,18 +4,18 @@
 // message never disturbs the policy executing.
 #include <gtest/gtest.h>
 #include <heave/command_t.hpp>
-#include <heave/common/auth.hpp>
+#include "heave/auth/auth.hpp"
 #include <heave/policy_t.hpp>
 #include <heave/status_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include <string>
 
-#include "heave/rig/lcm_link.hpp"
+#include "heave/rig/io/lcm_link.hpp"
 #include "rig_harness.hpp"
 #include "heave/common/lcm_subscribe.hpp"
 
-namespace heave::rig {
+namespace heave::rig::io {
 namespace {
 
 using C = heave::command_t;
@@ -198,4 +198,4 @@ TEST(UnsignedLink, WithoutAKeyUnsignedMessagesPass) {
 }
 
 }  // namespace
-}  // namespace heave::rig
+}  // namespace heave::rig::io

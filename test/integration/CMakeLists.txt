@@ -1,7 +1,7 @@
-# Firmware core + plant in one process (inproc:, lockstep) and heave-rig + heave-sim as processes.
+# The simulated rig (heave_simrig: firmware core + plant in one process, inproc:, lockstep) and heave-rig + heave-sim as processes.
 set(HEAVE_RIG_CONFIG_FILE ${PROJECT_SOURCE_DIR}/firmware/config/rig.toml)
 foreach(t rig_plant_test rig_plant_alloc_test)
-  heave_add_test(NAME ${t} SOURCES ${t}.cpp LIBS heave_rig_io heave_plant LABELS integration)
+  heave_add_test(NAME ${t} SOURCES ${t}.cpp LIBS heave_simrig LABELS integration)
   target_compile_definitions(${t} PRIVATE HEAVE_RIG_CONFIG_FILE="${HEAVE_RIG_CONFIG_FILE}")
 endforeach()
 
@@ -11,7 +11,7 @@ target_compile_definitions(rig_sim_e2e_test PRIVATE HEAVE_RIG_CONFIG_FILE="${HEA
                            HEAVE_RIG_EXE="$<TARGET_FILE:heave-rig>" HEAVE_SIM_EXE="$<TARGET_FILE:heave-sim>")
 add_dependencies(rig_sim_e2e_test heave-rig heave-sim)
 
-# heave simulate's closed loop (host/app/simulate_closed_loop.cpp) through the real binary.
+# heave simulate's closed loop (simrig/src/closed_loop.cpp) through the real binary.
 if(TARGET heave)
   heave_add_test(NAME simulate_closed_loop_test SOURCES simulate_closed_loop_test.cpp LABELS integration)
   target_compile_definitions(simulate_closed_loop_test PRIVATE HEAVE_EXE="$<TARGET_FILE:heave>")

@@ -8,7 +8,7 @@
 #include <new>
 #include <vector>
 
-#include "sim_rig.hpp"
+#include "heave/simrig/sim_rig.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -28,7 +28,7 @@ std::atomic<bool> g_counting{false};
 [[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
-namespace heave::integration {
+namespace heave::simrig {
 namespace {
 
 TEST(RigPlantAllocations, NoHeapAllocationInTheTickOver100000Ticks) {
@@ -66,4 +66,4 @@ TEST(RigPlantAllocations, NoHeapAllocationInTheTickOver100000Ticks) {
 }
 
 }  // namespace
-}  // namespace heave::integration
+}  // namespace heave::simrig

@@ -10,10 +10,10 @@
 #include <map>
 
 #include "heave/rig/faults.hpp"
-#include "heave/rig/wakeup.hpp"
-#include "sim_rig.hpp"
+#include "heave/rig/io/wakeup.hpp"
+#include "heave/simrig/sim_rig.hpp"
 
-namespace heave::integration {
+namespace heave::simrig {
 namespace {
 
 using heave::rig::FaultAction;
@@ -30,8 +30,8 @@ SimRigOptions options(double noise = 1.0) {
 }
 
 heave::Waveform sine() {
-  return heave::Waveform::from_preset(heave::Preset::Sine, heave::sim::rig::kNominalPeriod_s,
-                                      heave::sim::rig::kNominalAmplitude_m);
+  return heave::Waveform::from_preset(heave::Preset::Sine, heave::rig_spec::kNominalPeriod_s,
+                                      heave::rig_spec::kNominalAmplitude_m);
 }
 
 // Centre, load the sine, start, and run `periods` whole periods.
@@ -62,7 +62,7 @@ TEST(RigPlant, CenteringSucceedsAndFindsThePlantsTrueCentre) {
 // queue every tick, so its quarter mark never signals here): checked on every tick.
 TEST(RigPlant, TheLinkIsWokenOnEveryTickThatFinishesATrialAndOnNoOther) {
   SimRig rig(options());
-  heave::rig::Wakeup wakeup;
+  heave::rig::io::Wakeup wakeup;
   rig.loop().set_link_wakeup(&wakeup);
   ASSERT_TRUE(rig.center()) << rig.core().status_snapshot().fault_message;
   ASSERT_TRUE(rig.policy(1, sine()).accepted);
@@ -87,7 +87,7 @@ TEST(RigPlant, TheLinkIsWokenOnEveryTickThatFinishesATrialAndOnNoOther) {
 TEST(RigPlant, SineTrackingErrorIsWithinTwoPercentOfTheAmplitude) {
   SimRig rig(options());
   run_sine(rig, 6);
-  const double amplitude = heave::sim::rig::kNominalAmplitude_m;
+  const double amplitude = heave::rig_spec::kNominalAmplitude_m;
   // Steady state: skip the first two periods (start transient).
   for (std::size_t i = 2; i < rig.trials().size(); ++i) {
     const auto& t = rig.trials()[i];
@@ -289,4 +289,4 @@ TEST(RigPlantFaults, DroppedFramesAreCountedButTolerated) {
 }
 
 }  // namespace
-}  // namespace heave::integration
+}  // namespace heave::simrig

@@ -1,9 +1,10 @@
-# Plant library tests. Physics checks 1-8 of issue 3 carry the `physics` label.
-heave_add_test(NAME plant_test SOURCES plant_test.cpp LIBS heave_plant LABELS unit)
-heave_add_test(NAME plant_physics_test SOURCES plant_physics_test.cpp LIBS heave_plant LABELS physics)
-heave_add_test(NAME prescribed_run_test SOURCES prescribed_run_test.cpp LIBS heave_plant LABELS physics)
-heave_add_test(NAME device_emulator_test SOURCES device_emulator_test.cpp LIBS heave_plant LABELS unit)
-heave_add_test(NAME fault_spec_test SOURCES fault_spec_test.cpp LIBS heave_plant LABELS unit)
+# heave_sim's units. The physics checks (docs/sim.md) carry the `physics` label.
+heave_add_test(NAME plant_test SOURCES plant_test.cpp LIBS heave_sim LABELS unit)
+heave_add_test(NAME plant_drive_test SOURCES plant_drive_test.cpp LIBS heave_sim LABELS unit)
+heave_add_test(NAME plant_physics_test SOURCES plant_physics_test.cpp LIBS heave_sim LABELS physics)
+heave_add_test(NAME prescribed_run_test SOURCES prescribed_run_test.cpp LIBS heave_sim LABELS physics)
+heave_add_test(NAME device_emulator_test SOURCES device_emulator_test.cpp LIBS heave_sim LABELS unit)
+heave_add_test(NAME fault_spec_test SOURCES fault_spec_test.cpp LIBS heave_sim LABELS unit)
 if(TARGET heave-sim)
   add_test(NAME heave_sim_cli_rejects_bad_wing COMMAND heave-sim --bus unix:@heave-sim-cli-test --wing flat)
   set_tests_properties(heave_sim_cli_rejects_bad_wing PROPERTIES WILL_FAIL TRUE LABELS "unit;sim")
@@ -16,7 +17,7 @@ if(TARGET heave-sim)
                        FAIL_REGULAR_EXPRESSION "Segmentation|terminate called" PASS_REGULAR_EXPRESSION "socketcan"
                        LABELS "unit;sim")
 endif()
-if(TARGET heave AND TARGET heave_plant)
+if(TARGET heave AND TARGET heave_sim)
   add_test(NAME heave_simulate_prescribed_json
            COMMAND heave simulate --wing rigid --preset triangle --period 1 --amplitude 0.05 --flaps 3 --seed 4
                    --prescribed --json)

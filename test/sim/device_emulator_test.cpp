@@ -16,6 +16,7 @@
 #include "heave/sim/device_emulator.hpp"
 
 using namespace heave::sim;
+namespace rig_spec = heave::rig_spec;
 namespace can = heave::can;
 
 namespace {
@@ -64,14 +65,14 @@ TEST(DeviceEmulator, AnswersEachSyncWithFourPdosEchoingTheCounter) {
   can::DrivePdo drv;
   int pdos = 0;
   for (const auto& f : frames) {
-    if (can::decode(f, lin)) { EXPECT_EQ(lin.counter, 200); EXPECT_EQ(lin.counts, rig::kLinearEncoderZeroCounts); ++pdos; }
+    if (can::decode(f, lin)) { EXPECT_EQ(lin.counter, 200); EXPECT_EQ(lin.counts, rig_spec::kLinearEncoderZeroCounts); ++pdos; }
     if (can::decode(f, rot)) { EXPECT_EQ(rot.counter, 200); ++pdos; }
     if (can::decode(f, lc)) { EXPECT_EQ(lc.counter, 200); EXPECT_EQ(lc.flags, 0); ++pdos; }
     if (can::decode(f, drv)) { EXPECT_EQ(drv.counter, 200); EXPECT_EQ(drv.status & can::DrivePdo::kFault, 0); ++pdos; }
   }
   EXPECT_EQ(pdos, 4);
   EXPECT_EQ(rig.devices.stats().syncs, 1u);
-  EXPECT_DOUBLE_EQ(rig.plant.truth().t_s, rig::kTick_s);  // exactly one tick per SYNC
+  EXPECT_DOUBLE_EQ(rig.plant.truth().t_s, rig_spec::kTick_s);  // exactly one tick per SYNC
 }
 
 TEST(DeviceEmulator, DriveCommandTorqueMovesTheCrankOnlyWhenEnabled) {
@@ -133,7 +134,7 @@ TEST(DeviceEmulator, EncoderJumpOverRangeAndDriveFault) {
       can::LoadCellPdo lc;
       can::DrivePdo drv;
       can::Emergency e;
-      if (can::decode(fr, lin) && lin.counts - rig::kLinearEncoderZeroCounts -
+      if (can::decode(fr, lin) && lin.counts - rig_spec::kLinearEncoderZeroCounts -
                                       std::lround(rig.plant.truth().z_m * 1e6) == 1000) jumped = true;
       if (can::decode(fr, lc) && (lc.flags & can::LoadCellPdo::kOverRange)) over = true;
       if (can::decode(fr, drv) && (drv.status & can::DrivePdo::kFault)) {

@@ -9,6 +9,7 @@
 #include "heave/sim/prescribed_run.hpp"
 
 using namespace heave::sim;
+namespace rig_spec = heave::rig_spec;
 using heave::Preset;
 using heave::Waveform;
 
@@ -18,8 +19,8 @@ PlantConfig quiet(Wing wing) {
   c.noise_level = 0.0;
   return c;
 }
-Waveform nominal(Preset p, double period_s = rig::kNominalPeriod_s) {
-  return Waveform::from_preset(p, period_s, rig::kNominalAmplitude_m);
+Waveform nominal(Preset p, double period_s = rig_spec::kNominalPeriod_s) {
+  return Waveform::from_preset(p, period_s, rig_spec::kNominalAmplitude_m);
 }
 double final_rate(PlantConfig c, const Waveform& w, double kick, int flaps) {
   PrescribedRunner run(c, kick);
@@ -33,7 +34,7 @@ TEST(Physics, RigidWingStaysAtRestUntilKickedThenSpinsUp) {
   const PlantConfig c = quiet(Wing::Rigid);
   EXPECT_EQ(final_rate(c, nominal(Preset::Sine), 0.0, 20), 0.0);
   const auto recs = run_prescribed(c, nominal(Preset::Sine), {30, 0, 0.1});
-  EXPECT_GT(recs.back().mean_speed_mps, 5.0 * 0.1 * rig::kReferenceRadius_m);  // grew well past the kick
+  EXPECT_GT(recs.back().mean_speed_mps, 5.0 * 0.1 * rig_spec::kReferenceRadius_m);  // grew well past the kick
   EXPECT_NEAR(recs.back().mean_speed_mps, recs[recs.size() - 2].mean_speed_mps, 1e-4 * recs.back().mean_speed_mps);
 }
 
@@ -99,7 +100,7 @@ struct Best {
 };
 Best compass_search(const PlantConfig& c, double period_s) {
   auto reward_of = [&](const Waveform::Params& p) {
-    return steady_reward(c, Waveform(p, period_s, rig::kNominalAmplitude_m), 8, 2);
+    return steady_reward(c, Waveform(p, period_s, rig_spec::kNominalAmplitude_m), 8, 2);
   };
   Waveform::Params x{};
   double fx = -1.0;
@@ -120,21 +121,21 @@ Best compass_search(const PlantConfig& c, double period_s) {
         }
     }
   }
-  return {Waveform(x, period_s, rig::kNominalAmplitude_m), fx};
+  return {Waveform(x, period_s, rig_spec::kNominalAmplitude_m), fx};
 }
 }  // namespace
 
 TEST(Physics, PitchingWingPrefersADifferentWaveform) {
-  const Best rigid = compass_search(quiet(Wing::Rigid), rig::kNominalPeriod_s);
-  const Best pitching = compass_search(quiet(Wing::Pitching), rig::kPitchingPeriod_s);
+  const Best rigid = compass_search(quiet(Wing::Rigid), rig_spec::kNominalPeriod_s);
+  const Best pitching = compass_search(quiet(Wing::Pitching), rig_spec::kPitchingPeriod_s);
   const Waveform tri = nominal(Preset::Triangle), sine = nominal(Preset::Sine);
   // Opposite sides: the rigid optimum is a smoothed triangle (thesis §5.1.1), the pitching one sine-like.
   EXPECT_LT(heave::shape_distance(rigid.w, tri), heave::shape_distance(rigid.w, sine));
   EXPECT_LT(heave::shape_distance(pitching.w, sine), heave::shape_distance(pitching.w, tri));
   // Each optimum loses more on the other wing than a flap's reward noise (3-4 % at noise level 1,
   // DefaultNoiseGivesAFewPercentFlapToFlap), so a learner can tell them apart.
-  const Waveform pitching_on_rigid(pitching.w.params(), rig::kNominalPeriod_s, rig::kNominalAmplitude_m);
-  const Waveform rigid_on_pitching(rigid.w.params(), rig::kPitchingPeriod_s, rig::kNominalAmplitude_m);
+  const Waveform pitching_on_rigid(pitching.w.params(), rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m);
+  const Waveform rigid_on_pitching(rigid.w.params(), rig_spec::kPitchingPeriod_s, rig_spec::kNominalAmplitude_m);
   EXPECT_LT(steady_reward(quiet(Wing::Rigid), pitching_on_rigid, 8, 2), 0.95 * rigid.reward);
   EXPECT_LT(steady_reward(quiet(Wing::Pitching), rigid_on_pitching, 8, 2), 0.95 * pitching.reward);
 }
@@ -147,13 +148,13 @@ namespace {
 double worst_relative_change(Wing wing, double period_s) {
   const PlantConfig c = quiet(wing);
   const Waveform::Params s = nominal(Preset::Sine, period_s).normalized_params();
-  const double r0 = steady_reward(c, Waveform(s, period_s, rig::kNominalAmplitude_m), 8, 2);
+  const double r0 = steady_reward(c, Waveform(s, period_s, rig_spec::kNominalAmplitude_m), 8, 2);
   double worst = 0.0;
   for (int i = 0; i < 5; ++i)
     for (double d : {-0.05, 0.05}) {
       Waveform::Params p = s;
       p[i] += d;
-      const double r = steady_reward(c, Waveform(p, period_s, rig::kNominalAmplitude_m), 8, 2);
+      const double r = steady_reward(c, Waveform(p, period_s, rig_spec::kNominalAmplitude_m), 8, 2);
       worst = std::max(worst, std::abs(r / r0 - 1.0));
     }
   return worst;
@@ -161,8 +162,8 @@ double worst_relative_change(Wing wing, double period_s) {
 }  // namespace
 
 TEST(Physics, PitchingRewardIsAsSmoothInTheKnotsAsTheRigidWings) {
-  const double rigid = worst_relative_change(Wing::Rigid, rig::kNominalPeriod_s);
-  const double pitching = worst_relative_change(Wing::Pitching, rig::kPitchingPeriod_s);
+  const double rigid = worst_relative_change(Wing::Rigid, rig_spec::kNominalPeriod_s);
+  const double pitching = worst_relative_change(Wing::Pitching, rig_spec::kPitchingPeriod_s);
   std::printf("worst reward change for one knot +-0.05 from the sine: rigid %.1f %%, pitching %.1f %%\n",
               100.0 * rigid, 100.0 * pitching);
   EXPECT_GT(rigid, 0.0);
@@ -177,7 +178,7 @@ TEST(Physics, PitchingPlatesSwingIsPaidThroughTheLoadCell) {
   c.water_density_kgpm3 = 0.0;
   Plant plant(c);
   const Waveform w = nominal(Preset::Triangle);
-  const double dt = rig::kTick_s;
+  const double dt = rig_spec::kTick_s;
   long k = 0;
   for (; k < 3000; ++k) plant.step_prescribed(w.at(double(k + 1) * dt), dt);  // transients die out
   double rod_J = 0.0, damper_J = 0.0, psi = plant.truth().pitch_angle_rad;

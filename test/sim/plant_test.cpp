@@ -10,6 +10,7 @@
 #include "heave/sim/plant.hpp"
 
 using namespace heave::sim;
+namespace rig_spec = heave::rig_spec;
 using heave::Waveform;
 
 // Counts heap allocations so the step can be shown allocation-free.
@@ -48,12 +49,12 @@ TEST(WingParams, RigidWingIsTheThesisTitaniumPlate) {
 
 TEST(Sensors, LinearEncoderIsQuantisedWithAnArbitraryZero) {
   Plant plant(quiet());
-  EXPECT_EQ(plant.sense().linear_counts, rig::kLinearEncoderZeroCounts);
-  EXPECT_NE(rig::kLinearEncoderZeroCounts, 0);
+  EXPECT_EQ(plant.sense().linear_counts, rig_spec::kLinearEncoderZeroCounts);
+  EXPECT_NE(rig_spec::kLinearEncoderZeroCounts, 0);
   plant.step_prescribed({0.0123456, 0.0, 0.0}, 1e-3);
-  EXPECT_EQ(plant.sense().linear_counts, rig::kLinearEncoderZeroCounts + 12346);
+  EXPECT_EQ(plant.sense().linear_counts, rig_spec::kLinearEncoderZeroCounts + 12346);
   plant.step_prescribed({-0.02, 0.0, 0.0}, 1e-3);
-  EXPECT_EQ(plant.sense().linear_counts, rig::kLinearEncoderZeroCounts - 20000);
+  EXPECT_EQ(plant.sense().linear_counts, rig_spec::kLinearEncoderZeroCounts - 20000);
 }
 
 TEST(Sensors, RotaryEncoderCounts5000PerRevAndSeesTheIndex) {
@@ -76,12 +77,12 @@ TEST(Sensors, RotaryEncoderCounts5000PerRevAndSeesTheIndex) {
 TEST(Sensors, LoadCellReadsOffsetPlusGainTimesForceAndFlagsOverRange) {
   Plant plant(quiet());
   const Sensors rest = plant.sense();
-  EXPECT_EQ(rest.load_cell_raw, rig::kLoadCellOffsetCounts);
+  EXPECT_EQ(rest.load_cell_raw, rig_spec::kLoadCellOffsetCounts);
   plant.step_prescribed({0.0, 0.0, 20.0}, 1e-3);
   const double f = plant.truth().load_cell_force_N;
   EXPECT_GT(f, 20.0);  // wing + added mass accelerate at 20 m/s^2
   const Sensors s = plant.sense();
-  EXPECT_EQ(s.load_cell_raw, rig::kLoadCellOffsetCounts + std::lround(f * rig::kLoadCellCountsPerN));
+  EXPECT_EQ(s.load_cell_raw, rig_spec::kLoadCellOffsetCounts + std::lround(f * rig_spec::kLoadCellCountsPerN));
   EXPECT_FALSE(s.load_cell_over_range);
   plant.step_prescribed({0.0, 0.0, 400.0}, 1e-3);
   EXPECT_TRUE(plant.sense().load_cell_over_range);
@@ -118,7 +119,7 @@ TEST(Drive, TorqueFollowsTheMotorLineAndTheCurrentLimit) {
 
 TEST(Drive, PdControlTracksASineThroughTheYoke) {
   Plant plant(quiet());
-  const Waveform w = Waveform::from_preset(heave::Preset::Sine, 1.0, rig::kNominalAmplitude_m);
+  const Waveform w = Waveform::from_preset(heave::Preset::Sine, 1.0, rig_spec::kNominalAmplitude_m);
   double sq = 0.0;
   int n = 0;
   for (int k = 1; k <= 3000; ++k) {
@@ -146,7 +147,7 @@ TEST(Plant, NonFiniteInputNeverReachesTheState) {
 TEST(Plant, PrescribedZIsClippedToTheYoke) {
   Plant plant(quiet());
   plant.step_prescribed({1.0, 0.0, 0.0}, 1e-3);
-  EXPECT_DOUBLE_EQ(plant.truth().z_m, rig::kYokeRadius_m);
+  EXPECT_DOUBLE_EQ(plant.truth().z_m, rig_spec::kYokeRadius_m);
 }
 
 // Prescribed steps leave the crank to be derived from z (truth() and the next torque step do it):
@@ -154,10 +155,10 @@ TEST(Plant, PrescribedZIsClippedToTheYoke) {
 // continues from where z was, with no jump.
 TEST(Plant, PrescribedStepsHandTheCrankToTheDriveTrain) {
   Plant plant(quiet());
-  const Waveform w = Waveform::from_preset(heave::Preset::Sine, 1.0, rig::kNominalAmplitude_m);
+  const Waveform w = Waveform::from_preset(heave::Preset::Sine, 1.0, rig_spec::kNominalAmplitude_m);
   for (int k = 1; k <= 130; ++k) plant.step_prescribed(w.at(k * 1e-3), 1e-3);
   const Truth before = plant.truth();
-  const double R = rig::kYokeRadius_m;
+  const double R = rig_spec::kYokeRadius_m;
   EXPECT_DOUBLE_EQ(before.crank_angle_rad, std::asin(before.z_m / R));
   EXPECT_NEAR(before.crank_rate_radps, before.zdot_mps / (R * std::cos(before.crank_angle_rad)), 1e-12);
   const Plant::RewardSignals r = plant.reward_signals();
@@ -183,7 +184,7 @@ TEST(Plant, KickAddsSpin) {
 TEST(Plant, StepsNeverAllocate) {
   for (Wing wing : {Wing::Rigid, Wing::Rubber, Wing::Pitching}) {
     Plant plant(PlantConfig::for_wing(wing));
-    const Waveform w = Waveform::from_preset(heave::Preset::Triangle, 1.0, rig::kNominalAmplitude_m);
+    const Waveform w = Waveform::from_preset(heave::Preset::Triangle, 1.0, rig_spec::kNominalAmplitude_m);
     const long before = g_allocations.load();
     for (int k = 1; k <= 2000; ++k) {
       plant.step_prescribed(w.at(k * 1e-3), 1e-3);
@@ -198,7 +199,7 @@ TEST(Drive, TenClosedLoopMinutesStayFinite) {
   for (Wing wing : {Wing::Rigid, Wing::Pitching}) {
     Plant plant(PlantConfig::for_wing(wing));
     plant.kick(0.5);
-    const Waveform w = Waveform::from_preset(heave::Preset::Square, 1.0, rig::kNominalAmplitude_m);
+    const Waveform w = Waveform::from_preset(heave::Preset::Square, 1.0, rig_spec::kNominalAmplitude_m);
     for (int k = 1; k <= 600000; ++k) {
       const auto ref = w.at(k * 1e-3);
       const auto t = plant.truth();
@@ -208,7 +209,7 @@ TEST(Drive, TenClosedLoopMinutesStayFinite) {
         ASSERT_TRUE(std::isfinite(s.z_m) && std::isfinite(s.wing_rate_radps) && std::isfinite(s.load_cell_force_N) &&
                     std::isfinite(s.pitch_angle_rad))
             << wing_name(wing) << " at " << k;
-        ASSERT_LE(std::abs(s.z_m), rig::kYokeRadius_m);
+        ASSERT_LE(std::abs(s.z_m), rig_spec::kYokeRadius_m);
       }
     }
   }

@@ -9,11 +9,12 @@
 #include "heave/sim/prescribed_run.hpp"
 
 using namespace heave::sim;
+namespace rig_spec = heave::rig_spec;
 using heave::Preset;
 using heave::Waveform;
 
 namespace {
-Waveform nominal(Preset p) { return Waveform::from_preset(p, rig::kNominalPeriod_s, rig::kNominalAmplitude_m); }
+Waveform nominal(Preset p) { return Waveform::from_preset(p, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m); }
 PlantConfig quiet(Wing w = Wing::Rigid) {
   PlantConfig c = PlantConfig::for_wing(w);
   c.noise_level = 0.0;
@@ -28,8 +29,8 @@ TEST(PrescribedRun, RecordsAreConsistent) {
     const auto& r = recs[i];
     EXPECT_EQ(r.flap, int(i) + 1);
     EXPECT_EQ(r.flags, 0u);
-    EXPECT_NEAR(r.reward, rig::kRewardMass_kg * 9.80665 * r.distance_m / r.work_J, 1e-9 * r.reward);
-    EXPECT_NEAR(r.mean_speed_mps, r.distance_m / rig::kNominalPeriod_s, 1e-12);
+    EXPECT_NEAR(r.reward, rig_spec::kRewardMass_kg * 9.80665 * r.distance_m / r.work_J, 1e-9 * r.reward);
+    EXPECT_NEAR(r.mean_speed_mps, r.distance_m / rig_spec::kNominalPeriod_s, 1e-12);
     EXPECT_NEAR(r.reynolds, r.mean_speed_mps * rig::kRigidChord_m / rig::kWaterViscosity_m2ps, 1e-6);
   }
 }
@@ -42,7 +43,7 @@ TEST(PrescribedRun, RewardSettlesWithinTwoFlapsAfterAPolicyChange) {
   Waveform::Params pb = a.params();
   const auto tri = Waveform::preset_params(Preset::Triangle);
   for (int i = 0; i < 5; ++i) pb[i] = 0.5 * (pb[i] + tri[i]);
-  const Waveform b(pb, rig::kNominalPeriod_s, rig::kNominalAmplitude_m);
+  const Waveform b(pb, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m);
   PrescribedRunner run(quiet(), 0.5);
   std::vector<double> r;
   for (int block = 0; block < 6; ++block)

@@ -25,9 +25,8 @@ constexpr canid_t rpdo_id(Node n) { return 0x200u + static_cast<canid_t>(n); }
 constexpr canid_t heartbeat_id(Node n) { return 0x700u + static_cast<canid_t>(n); }
 constexpr canid_t kDriveCommandId = rpdo_id(Node::Drive);  // 0x204
 
-// Scalings fixed by the protocol (the devices' own units).
-constexpr double kLinearEncoderCountM = 1.0e-6;            // RGH41T at 1 µm resolution [m/count]
-constexpr int kRotaryEncoderCountsPerRev = 1250 * 4;       // 1250 CPR, x4 quadrature [counts/rev]
+// Scalings fixed by the protocol (the devices' own units; the encoders' resolutions are in
+// heave/common/rig_spec.hpp).
 constexpr double kTorqueLsbNm = 1.0e-4;                    // drive torque setpoint [N m/LSB], motor side
 constexpr double kCurrentLsbA = 1.0e-3;                    // drive current [A/LSB]
 constexpr std::int32_t kLoadCellAdcFullScale = (1 << 23) - 1;  // 24-bit signed ADC [counts]

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -57,6 +58,9 @@ class Waveform {
   Waveform(const Params& params, double period_s, double amplitude_m) noexcept;
   static Waveform from_preset(Preset preset, double period_s, double amplitude_m) noexcept;
   static Params preset_params(Preset preset) noexcept;
+  // The five shape parameters from any contiguous sequence (a learner's vector, a message's field);
+  // throws std::invalid_argument unless it holds exactly kNumParams values.
+  static Params to_params(std::span<const double> values);
 
   // Evaluation at any t (wrapped into [0, T)). Never returns a non-finite value.
   State at(double t_s) const noexcept;

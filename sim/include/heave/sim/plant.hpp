@@ -62,7 +62,7 @@ struct PlantConfig {
   double kinematic_viscosity_m2ps = rig::kWaterViscosity_m2ps;
 
   // Drive train (closed loop only).
-  double yoke_radius_m = rig::kYokeRadius_m;
+  double yoke_radius_m = rig_spec::kYokeRadius_m;
   double gear_ratio = rig::kGearRatio;
   double motor_stall_torque_Nm = rig::kMotorStallTorque_Nm;
   double motor_no_load_speed_radps = rig::kMotorNoLoadSpeed_radps;
@@ -82,11 +82,11 @@ struct PlantConfig {
   double turbulence_corr_s = 0.25;
 
   // Sensors.
-  double load_cell_counts_per_N = rig::kLoadCellCountsPerN;
-  std::int32_t load_cell_offset_counts = rig::kLoadCellOffsetCounts;
+  double load_cell_counts_per_N = rig_spec::kLoadCellCountsPerN;
+  std::int32_t load_cell_offset_counts = rig_spec::kLoadCellOffsetCounts;
   double load_cell_noise_N = 0.02;      // rms, at noise_level 1
-  double load_cell_range_N = rig::kLoadCellRange_N;
-  std::int32_t linear_encoder_zero_counts = rig::kLinearEncoderZeroCounts;
+  double load_cell_range_N = rig_spec::kLoadCellRange_N;
+  std::int32_t linear_encoder_zero_counts = rig_spec::kLinearEncoderZeroCounts;
   double rotary_index_angle_rad = 0.3;  // where the encoder's index pulse sits
 
   static PlantConfig for_wing(Wing wing) noexcept;  // defaults with that wing's WingParams

@@ -1,0 +1,167 @@
+// Weight perturbation with an ask/tell core (thesis §4.1, eq. 4.1), written for a reward to
+// MAXIMISE: Δw = η (r − b) z.
+//
+//   WeightPerturbation wp(config);                 // or WeightPerturbation::thesis_default(w0)
+//   for (;;) {
+//     Ask a = wp.ask();                             // a.policy = w + z (projected into bounds)
+//     double r = run_trial(a.policy);
+//     wp.tell(a, r);                                // applies the update
+//     write_then_rename(path, wp.save());           // exact checkpoint
+//   }
+//   auto resumed = WeightPerturbation::restore(text);
+//
+// Baselines:
+//  - Episodic (eq. 4.1): b is the reward of the unperturbed w. ask() alternates: an Ask with
+//    kind == Nominal (z = 0, policy = w) and then one with kind == Perturbed. Telling a Nominal
+//    sets b; telling a Perturbed applies Δw with the last nominal reward.
+//  - Online (§2.2.3.1): every Ask is perturbed; b is a decaying exponential average of past
+//    rewards, b ← γ b + (1 − γ) r after each update (the first reward only initialises b).
+//  - Antithetic (not in the thesis; the pairing SPSA, ARS and PGPE use): asks come in pairs about
+//    one centre c, kind Perturbed with z and then kind Mirrored with −z (both projected). Telling the
+//    Mirrored one of a pair whose Perturbed reward is known applies Δw = η (r₊ − r₋)/2 · d with
+//    d = (z₊ − z₋)/2 (z itself unless a bound clipped one side): the pair's own reward is the
+//    baseline, so the lag and noise of the online average never enter Δw, and E[Δw] = η σ² ∇r per
+//    update as in eq. 4.1 (a pair is two flaps, like an episodic update). baseline() is still the
+//    online average of every reward, for reporting only. A Mirrored tell without its partner's
+//    reward (dropped) moves nothing but that average and the counters.
+// withdraw(ask) forgets an Ask that will never run (the host refused it): in antithetic mode a
+// withdrawn Perturbed ask takes its mirror with it, so the next ask starts a new pair.
+// Several asks may be outstanding (a session pipelines one period ahead): each tell uses its own
+// z and moves the current w. Bounds are enforced by projection (clamping) of both w + z and w;
+// the Ask's z is the perturbation actually applied (policy − w at ask time).
+//
+// Reshaping: samplers "reshaped" and "reshaped-shell" receive the gradient estimate after every
+// perturbed tell from the (first_reshaped_trial − 1)-th on, so without pipelining the first
+// reshaped draw is perturbed trial `first_reshaped_trial` (1-based; the thesis begins on the
+// eighth, §4.3.1.2 / Fig. 4-2).
+//
+// thesis_default() (the setting of chapter 5: 5 spline knots, shell sampling reshaped from the
+// 8th trial, online baseline, one flap per trial):
+//   sigma = 0.05        perturbation scale per knot, for knots of order 1 (another component
+//                       normalises the knots; their scale carries no meaning, only the shape)
+//   learning_rate = 2.0 η, for rewards of order 1 varying by ~10 % across nearby policies:
+//                       E[Δw] = η σ² ∇r, so a reward slope of 1 per unit knot moves w by 0.005/trial
+//   baseline_decay = 0.8 γ: the baseline forgets a trial's reward with time constant ~5 trials
+//   momentum_decay = 0.9 β of the momentum gradient estimate (averages ~10 trials: a single
+//                       trial's gradient sample is too noisy to steer the shape)
+//   floor_fraction = 0.05 each reshaped σ_i² ≥ 5 % of the isotropic share C/N
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "heave/learning/gradient_estimate.hpp"
+#include "heave/learning/random.hpp"
+#include "heave/learning/sampler.hpp"
+
+namespace heave::learning {
+
+enum class BaselineMode { Episodic, Online, Antithetic };
+enum class SamplerKind { Gaussian, Shell, ReshapedGaussian, ReshapedShell };
+enum class EstimateKind { Momentum, Regression };
+
+struct WeightPerturbationConfig {
+  Eigen::VectorXd initial;          // w₀ (its size is N)
+  Eigen::VectorXd lower, upper;     // bounds on w (empty = unbounded; else size N, lower ≤ upper)
+  double sigma = 0.05;              // σ of the (matching) isotropic Gaussian
+  double learning_rate = 2.0;       // η > 0
+  BaselineMode baseline = BaselineMode::Online;
+  double baseline_decay = 0.8;      // γ in [0, 1) (online mode)
+  SamplerKind sampler = SamplerKind::ReshapedShell;
+  double floor_fraction = 0.05;     // reshaping floor, fraction of C/N, in [0, 1]
+  std::size_t max_reshape_dims = 20;
+  std::size_t first_reshaped_trial = 8;  // 1-based trial of the first reshaped draw (≥ 2)
+  EstimateKind estimate = EstimateKind::Momentum;
+  double momentum_decay = 0.9;      // β in [0, 1)
+  std::size_t regression_window = 0;  // 0 = 4N
+  RobustLoss regression_loss = RobustLoss::Huber;
+  std::uint64_t seed = 1;
+};
+
+struct Ask {
+  enum class Kind { Nominal, Perturbed, Mirrored };  // Mirrored: the −z partner (antithetic)
+  Kind kind = Kind::Perturbed;
+  std::uint64_t trial = 0;        // 0-based index of this ask
+  Eigen::VectorXd z;              // perturbation applied (zero for Nominal)
+  Eigen::VectorXd policy;         // w + z, within bounds: the parameters to run
+};
+
+class WeightPerturbation {
+ public:
+  explicit WeightPerturbation(WeightPerturbationConfig config);  // throws std::invalid_argument
+  static WeightPerturbationConfig thesis_default(const Eigen::VectorXd& initial);
+  WeightPerturbation(const WeightPerturbation& other);
+  WeightPerturbation& operator=(const WeightPerturbation& other);
+  WeightPerturbation(WeightPerturbation&&) noexcept = default;
+  WeightPerturbation& operator=(WeightPerturbation&&) noexcept = default;
+  ~WeightPerturbation() = default;
+
+  Ask ask();
+  // Throws std::invalid_argument on a non-finite reward, a weight outside (0, 1], a wrong-size Ask,
+  // or (episodic) a perturbed tell before any nominal reward. `weight` < 1 trusts the trial less (a
+  // transient flap): online and episodic tell b + weight (r − b) in place of r once a baseline
+  // exists; antithetic scales the pair's update by the smaller of its two weights. Returns the
+  // reward the learner used (r, or the shrunk b + weight (r − b)).
+  double tell(const Ask& ask, double reward, double weight = 1.0);
+  void withdraw(const Ask& ask);
+
+  const Eigen::VectorXd& mean() const { return w_; }
+  double baseline() const { return baseline_; }
+  bool has_baseline() const { return has_baseline_; }
+  std::uint64_t asks() const { return asks_; }
+  std::uint64_t tells() const { return tells_; }
+  std::uint64_t updates() const { return updates_; }  // tells that moved w (online: all but the first)
+  const Sampler& sampler() const { return *sampler_; }
+  const GradientEstimate& estimate() const { return *estimate_; }
+  const WeightPerturbationConfig& config() const { return config_; }
+
+  // Exact text state (config, w, baseline, counters, RNG, sampler and estimate state); restore()
+  // gives a learner whose future asks and updates are bit-identical.
+  std::string save() const;
+  static WeightPerturbation restore(const std::string& text);
+  // save() written to `path` via a temporary file and rename(2), so a crash never leaves half a file.
+  void save_file(const std::filesystem::path& path) const;
+  static WeightPerturbation restore_file(const std::filesystem::path& path);
+
+ private:
+  void project(Eigen::Ref<Eigen::VectorXd> v) const;
+  Ask ask_mirrored();
+  void tell_antithetic(const Ask& ask, double reward, double weight);
+  void apply_update(const Eigen::VectorXd& z, double advantage, double observed);
+  void after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update);
+
+  WeightPerturbationConfig config_;
+  Eigen::VectorXd w_;
+  Rng rng_;
+  std::unique_ptr<Sampler> sampler_;
+  std::unique_ptr<GradientEstimate> estimate_;
+  double baseline_ = 0.0;
+  bool has_baseline_ = false;
+  std::uint64_t asks_ = 0;
+  std::uint64_t tells_ = 0;
+  std::uint64_t updates_ = 0;
+  // Antithetic pairing (state, saved): the pair being asked and the told Perturbed partner.
+  bool mirror_due_ = false;          // the next ask is the Mirrored partner of pair_trial_
+  std::uint64_t pair_trial_ = 0;     // trial of the pair's Perturbed ask
+  Eigen::VectorXd pair_centre_, pair_z_;
+  bool partner_told_ = false;        // partner_reward_/partner_z_ hold partner_trial_'s tell
+  std::uint64_t partner_trial_ = 0;
+  double partner_reward_ = 0.0;
+  double partner_weight_ = 1.0;
+  Eigen::VectorXd partner_z_;
+  Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
+};
+
+std::string to_string(SamplerKind kind);
+SamplerKind parse_sampler_kind(const std::string& text);  // "gaussian", "shell", "reshaped", "reshaped-shell"
+std::string to_string(BaselineMode mode);
+BaselineMode parse_baseline_mode(const std::string& text);  // "online", "episodic", "antithetic"
+std::unique_ptr<Sampler> make_sampler(SamplerKind kind, std::size_t n, double sigma, double floor_fraction = 0.05,
+                                      std::size_t max_dims = 20);
+
+}  // namespace heave::learning

@@ -1,0 +1,14 @@
+# heave_session: a learning run against a rig (heave learn over LCM, or the simulated rig): config,
+# run directory, checkpoint and resume, plots, progress.
+add_library(heave_session
+  src/config.cpp
+  src/session.cpp
+  src/session_state.cpp
+  src/run_directory.cpp
+  src/lcm_session.cpp
+  src/plot.cpp
+  src/progress.cpp
+)
+target_include_directories(heave_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(heave_session PUBLIC heave_learning heave_common heave_auth heave_lcmtypes lcm::lcm
+                      tomlplusplus::tomlplusplus PRIVATE heave_warnings)

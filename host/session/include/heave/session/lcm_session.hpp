@@ -1,0 +1,52 @@
+// Drives a Session over real LCM (`heave learn`): HEAVE_POLICY / HEAVE_COMMAND out, HEAVE_TRIAL /
+// HEAVE_STATUS in, on the channels and URL of the config's [link]. Single-threaded: LCM's
+// handlers run inside handleTimeout() on the same thread as the session.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "heave/auth/auth.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/session/session.hpp"
+
+namespace heave::session {
+
+// With a key (link.key_file, docs/hardening.md) every policy and command goes out HMAC-SHA256-signed.
+class LcmRigPort final : public RigPort {
+ public:
+  LcmRigPort(lcm::LCM& lcm, const LinkConfig& link, std::optional<heave::auth::Key> key = std::nullopt)
+      : lcm_(lcm), link_(link), key_(std::move(key)) {}
+  void send_policy(const heave::policy_t& msg) override { publish(link_.policy_channel, msg); }
+  void send_command(const heave::command_t& msg) override { publish(link_.command_channel, msg); }
+
+ private:
+  template <class Msg>
+  void publish(const std::string& channel, Msg msg) {
+    if (key_) heave::auth::sign(msg, *key_);
+    lcm_.publish(channel, &msg);
+  }
+  lcm::LCM& lcm_;
+  LinkConfig link_;
+  std::optional<heave::auth::Key> key_;
+};
+
+struct LcmRunResult {
+  bool ok = false;              // ended Done (budget, convergence, Ctrl-C), not Failed
+  std::string outcome;
+  long malformed_messages = 0;  // HEAVE_TRIAL/HEAVE_STATUS that did not decode
+};
+
+// Opens LCM at `url` (throws std::runtime_error naming it when it cannot) and loads link.key_file
+// when set (throws heave::auth::AuthError: missing, group/other-readable, not hex), runs `session` until it
+// finishes. `interrupted` is polled: when it becomes true the session stops the rig cleanly.
+// `make_session` is called once LCM is up, with the port to publish on.
+LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
+                          const std::function<std::unique_ptr<Session>(RigPort&)>& make_session,
+                          const std::atomic<bool>& interrupted);
+
+}  // namespace heave::session

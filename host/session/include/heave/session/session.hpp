@@ -1,0 +1,167 @@
+// The learning session as a pure state machine (DESIGN §6): no sockets, no clock of its own.
+// A driver feeds it the rig's HEAVE_STATUS and HEAVE_TRIAL messages and the time, and it answers
+// through RigPort (policies and commands to send). `heave learn` drives it over LCM, `heave demo`
+// and the tests drive it against a simulated rig in one process.
+//
+// What it does:
+//  - brings the rig up: clears a fault left by an earlier host (once), CENTER, waits READY, loads
+//    the first policy, START, then streams policies one period ahead (the rig double-buffers);
+//  - attributes every flap to the policy seq the rig says it ran (trial_t.policy_seq), never to
+//    "the last one sent": a late policy (POLICY_LATE, the rig repeated the old one) is a repeat
+//    flap, logged and not used; the first flap after a change (TRANSIENT) is used, down-weighted or
+//    skipped per config; a candidate runs settle_flaps + flaps_per_trial flaps (thesis §4.3.2.1);
+//  - logs every flap (fsync) before using it, notes gaps in the rig's trial index and policies that
+//    never ran, checkpoints session + learner after every flap, resumes from log + checkpoint;
+//  - pauses on a rig fault, reports it, clears it (up to link.max_fault_clears) and carries on;
+//  - stops on the flap budget, the convergence test or request_stop(): STOP, wait, flush.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "heave/command_t.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
+#include "heave/session/config.hpp"
+#include "heave/session/run_directory.hpp"
+#include "heave/learning/weight_perturbation.hpp"
+
+namespace heave::session {
+
+// The session's way out to the rig (LCM publish, or a simulated rig's submit_*).
+class RigPort {
+ public:
+  virtual ~RigPort() = default;
+  virtual void send_policy(const heave::policy_t& msg) = 0;
+  virtual void send_command(const heave::command_t& msg) = 0;
+};
+
+// How one flap was used.
+enum class FlapUse { Counted, Settle, TransientSkipped, Repeat, Foreign, Paused };
+const char* flap_use_name(FlapUse u);
+
+// One line of progress, after every flap.
+struct Progress {
+  std::int64_t flaps = 0;         // flaps received (the budget counts these)
+  std::int64_t trials = 0;        // trials told to the learner
+  double last_reward = 0.0;       // of the last flap
+  double moving_average = 0.0;    // of the last trials' rewards (window 50)
+  double best_reward = 0.0;       // best trial reward so far
+  std::int64_t max_flaps = 0;
+  FlapUse last_use = FlapUse::Counted;
+};
+
+class SessionObserver {
+ public:
+  virtual ~SessionObserver() = default;
+  virtual void on_progress(const Progress& /*p*/) {}
+  virtual void on_note(const std::string& /*text*/) {}  // faults, gaps, state changes
+};
+
+class Session {
+ public:
+  enum class Phase { WaitRig, Clearing, Centering, Priming, Running, Paused, Stopping, Done, Failed };
+
+  // A new run. `dir` may be null (tests that need no files); `observer` may be null.
+  Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, SessionObserver* observer = nullptr);
+  // Continues the run in `dir` (which must have a checkpoint): restores the learner and the
+  // session, replays logged flaps the checkpoint had not absorbed, abandons candidates in flight.
+  static std::unique_ptr<Session> resume(RunDirectory& dir, RigPort& rig, SessionObserver* observer = nullptr);
+  ~Session();
+
+  void start(double now_s);  // begin bringing the rig up
+  void on_status(const heave::status_t& msg, double now_s);
+  void on_trial(const heave::trial_t& msg, double now_s);
+  void poll(double now_s);   // heartbeats and timeouts; call at least every heartbeat_s
+  void request_stop(const std::string& why);  // Ctrl-C: finish cleanly
+
+  Phase phase() const { return phase_; }
+  bool finished() const { return phase_ == Phase::Done || phase_ == Phase::Failed; }
+  const std::string& outcome() const { return outcome_; }  // why it ended
+  const Progress& progress() const { return progress_; }
+  const heave::learning::WeightPerturbation& learner() const { return *learner_; }
+  std::int64_t run_id() const { return run_id_; }
+  Waveform mean_waveform() const;  // the learner's mean as a waveform at the run's T and A
+  const std::vector<double>& trial_rewards() const { return trial_rewards_; }  // every trial, in order
+  std::int64_t gaps() const { return gaps_; }        // rig trial indices that never arrived
+  std::int64_t skipped() const { return skipped_; }  // candidates sent that never ran (or whose flaps were lost)
+  std::int64_t host_rejected() const { return host_rejected_; }  // draws beyond the limits, drawn again
+
+  // The learner's configuration for this session config (thesis default with the config's values).
+  static heave::learning::WeightPerturbationConfig learner_config(const LearnConfig& config);
+  static const char* phase_name(Phase p);
+
+ private:
+  struct Candidate {
+    heave::learning::Ask ask;
+    int flaps = 0;          // flaps the rig ran with it
+    int counted = 0;        // flaps counted into its trial
+    double sum_w = 0.0, sum_wr = 0.0;
+    bool sent = false, told = false;
+  };
+
+  void set_phase(Phase p, const std::string& why);
+  void note(const std::string& text);
+  void command(std::int8_t cmd, double now_s);
+  void send_candidate(std::int64_t seq, double now_s);
+  std::int64_t new_candidate();
+  void maybe_send_next(double now_s);
+  void process_flap(const heave::trial_t& msg, bool replay);
+  FlapUse classify(const heave::trial_t& msg, Candidate* c, double& weight) const;
+  void finish_trial(std::int64_t seq, Candidate& c);
+  void drop_skipped_before(std::int64_t seq);
+  using CandidateIt = std::map<std::int64_t, Candidate>::iterator;
+  CandidateIt forget(CandidateIt it);  // erase; an untold one is withdrawn from the learner
+  void forget_all();
+  void check_stop();
+  void begin_stop(const std::string& why, double now_s);
+  void checkpoint();
+  std::string save_state() const;
+  void restore_state(const std::string& text);
+  void flap_row(const heave::trial_t& msg, FlapUse use, double weight);
+  std::int64_t executing_seq() const;
+
+  LearnConfig config_;
+  RunDirectory* dir_;
+  RigPort& rig_;
+  SessionObserver* observer_;
+  std::unique_ptr<heave::learning::WeightPerturbation> learner_;
+
+  Phase phase_ = Phase::WaitRig;
+  std::string outcome_;
+  std::int64_t run_id_ = 0;
+  std::int64_t next_seq_ = 1;        // seq of the next candidate
+  std::int64_t command_seq_ = 1;
+  std::map<std::int64_t, Candidate> candidates_;  // by policy seq, still in flight
+  std::int64_t last_finished_seq_ = 0;
+  std::int64_t last_rig_trial_ = -1;  // rig trial_index of the last flap (gap detection)
+  std::int64_t rig_run_trials_ = 0;   // flaps since START (the rig restarts trial_index per START)
+  std::int64_t trials_logged_ = 0;    // HEAVE_TRIAL records absorbed (resume replays the rest)
+  std::int64_t gaps_ = 0;
+  std::int64_t skipped_ = 0;
+  std::int64_t host_rejected_ = 0;
+  std::int64_t last_flap_seq_ = -1;
+  bool late_hold_ = false;
+  std::int8_t rig_state_ = -1;
+  int fault_clears_ = 0;
+  bool stop_requested_ = false;
+  bool start_sent_ = false;
+  std::string stop_reason_;
+  double phase_since_s_ = 0.0, last_status_s_ = 0.0, last_flap_s_ = 0.0, last_heartbeat_s_ = -1e9;
+  double now_s_ = 0.0;
+  Progress progress_;
+  std::vector<double> trial_rewards_;
+  std::deque<double> window_;
+  double best_reward_ = 0.0;
+  double convergence_ref_ = 0.0;
+  std::int64_t convergence_ref_trial_ = 0;
+};
+
+}  // namespace heave::session

@@ -1,0 +1,262 @@
+// Learn config: TOML in, validated LearnConfig out, and back to TOML for the run directory.
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "heave/session/config.hpp"
+#include "heave/learning/weight_perturbation.hpp"
+
+namespace heave::session {
+namespace {
+
+[[noreturn]] void fail(std::string_view source, const std::string& key, const std::string& what) {
+  throw ConfigError(std::string(source) + ": " + key + ": " + what);
+}
+
+template <typename T>
+void read(const toml::table& t, std::string_view source, const std::string& section, const char* key,
+          T& out) {
+  const toml::node* n = t.get(key);
+  if (!n) return;
+  const std::string name = section + "." + key;
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!n->is_boolean()) fail(source, name, "expected true or false");
+    out = *n->value<bool>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!n->is_string()) fail(source, name, "expected a string");
+    out = *n->value<std::string>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!n->is_number()) fail(source, name, "expected a number");
+    out = *n->value<double>();
+  } else {
+    if (!n->is_integer()) fail(source, name, "expected an integer");
+    out = static_cast<T>(*n->value<std::int64_t>());
+  }
+}
+
+const toml::table* section(const toml::table& root, std::string_view source, const char* name) {
+  const toml::node* n = root.get(name);
+  if (!n) return nullptr;
+  if (!n->is_table()) fail(source, name, "expected a [" + std::string(name) + "] table");
+  return n->as_table();
+}
+
+void check_keys(const toml::table& t, std::string_view source, const std::string& where,
+                const std::vector<std::string_view>& known) {
+  for (const auto& [k, v] : t) {
+    bool ok = false;
+    for (auto s : known) ok = ok || k.str() == s;
+    if (!ok) {
+      std::string list;
+      for (auto s : known) list += (list.empty() ? "" : ", ") + std::string(s);
+      fail(source, where.empty() ? std::string(k.str()) : where + "." + std::string(k.str()),
+           "unknown key (known here: " + list + ")");
+    }
+  }
+}
+
+// Reads a section's keys and remembers each name, so done() can reject the unknown ones: every key
+// is named once, where it is read.
+class SectionReader {
+ public:
+  SectionReader(const toml::table& t, std::string_view src, std::string name) : t_(t), src_(src), name_(std::move(name)) {}
+  template <typename T>
+  SectionReader& operator()(std::string_view key, T& out) {
+    known_.push_back(key);
+    read(t_, src_, name_, std::string(key).c_str(), out);
+    return *this;
+  }
+  SectionReader& also(std::string_view key) {  // a key the caller reads itself
+    known_.push_back(key);
+    return *this;
+  }
+  void done() const { check_keys(t_, src_, name_, known_); }
+
+ private:
+  const toml::table& t_;
+  std::string_view src_;
+  std::string name_;
+  std::vector<std::string_view> known_;
+};
+
+void read_policy(const toml::table& t, std::string_view src, PolicyConfig& p) {
+  SectionReader(t, src, "policy")("period_s", p.period_s)("amplitude_m", p.amplitude_m)(
+      "max_amplitude_m", p.limits.max_amplitude_m)("max_speed_mps", p.limits.max_speed_mps)(
+      "max_accel_mps2", p.limits.max_accel_mps2)
+      .also("start")
+      .also("params")
+      .done();
+  if (t.contains("start") && t.contains("params"))
+    fail(src, "policy", "give either start = \"sine|square|triangle\" or params = [5 numbers], not both");
+  if (t.contains("start")) {
+    read(t, src, "policy", "start", p.start_name);
+    const auto preset = parse_preset(p.start_name);
+    if (!preset) fail(src, "policy.start", "'" + p.start_name + "' is not a preset (expected sine, square or triangle)");
+    p.start = Waveform::preset_params(*preset);
+  }
+  if (const toml::node* n = t.get("params")) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != Waveform::kNumParams)
+      fail(src, "policy.params", "expected an array of exactly 5 numbers (knots 1..5)");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const auto v = (*a)[i].value<double>();
+      if (!v || !std::isfinite(*v)) fail(src, "policy.params", "element " + std::to_string(i) + " is not a finite number");
+      p.start[i] = *v;
+    }
+    p.start_name = "custom";
+  }
+}
+
+void read_trial(const toml::table& t, std::string_view src, TrialConfig& c) {
+  std::string mode;
+  SectionReader(t, src, "trial")("flaps_per_trial", c.flaps_per_trial)("settle_flaps", c.settle_flaps)(
+      "transient_weight", c.transient_weight)("transient", mode)
+      .done();
+  if (mode.empty()) return;
+  if (mode == "use") c.transient = TransientMode::Use;
+  else if (mode == "downweight") c.transient = TransientMode::DownWeight;
+  else if (mode == "skip") c.transient = TransientMode::Skip;
+  else fail(src, "trial.transient", "'" + mode + "' (expected use, downweight or skip)");
+}
+
+}  // namespace
+
+std::string_view transient_mode_name(TransientMode m) {
+  switch (m) {
+    case TransientMode::Use: return "use";
+    case TransientMode::DownWeight: return "downweight";
+    case TransientMode::Skip: return "skip";
+  }
+  return "use";
+}
+
+int LearnConfig::flaps_per_candidate() const {
+  const int settle = trial.transient == TransientMode::Skip ? std::max(1, trial.settle_flaps) : trial.settle_flaps;
+  return settle + trial.flaps_per_trial;
+}
+
+LearnConfig parse_config(std::string_view text, std::string_view src) {
+  toml::table root;
+  try {
+    root = toml::parse(text, src);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << src << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw ConfigError(os.str());
+  }
+  LearnConfig c;
+  check_keys(root, src, "", {"run_id", "policy", "trial", "learner", "stop", "link"});
+  read(root, src, "", "run_id", c.run_id);
+  if (auto* t = section(root, src, "policy")) read_policy(*t, src, c.policy);
+  if (auto* t = section(root, src, "trial")) read_trial(*t, src, c.trial);
+  if (auto* t = section(root, src, "learner")) {
+    auto& l = c.learner;
+    SectionReader(*t, src, "learner")("sampler", l.sampler)("reshape", l.reshape)("sigma", l.sigma)(
+        "learning_rate", l.learning_rate)("baseline", l.baseline)("baseline_decay", l.baseline_decay)(
+        "knot_bound", l.knot_bound)("seed", l.seed)
+        .done();
+  }
+  if (auto* t = section(root, src, "stop")) {
+    SectionReader(*t, src, "stop")("max_flaps", c.stop.max_flaps)("convergence_window", c.stop.convergence_window)(
+        "convergence_tol", c.stop.convergence_tol)
+        .done();
+  }
+  if (auto* t = section(root, src, "link")) {
+    auto& k = c.link;
+    SectionReader(*t, src, "link")("lcm_url", k.lcm_url)("policy_channel", k.policy_channel)(
+        "command_channel", k.command_channel)("trial_channel", k.trial_channel)("status_channel", k.status_channel)(
+        "heartbeat_s", k.heartbeat_s)("rig_timeout_s", k.rig_timeout_s)("trial_timeout_s", k.trial_timeout_s)(
+        "center_timeout_s", k.center_timeout_s)("max_fault_clears", k.max_fault_clears)("key_file", k.key_file)
+        .done();
+  }
+  try {
+    validate(c);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string(src) + ": " + e.what());
+  }
+  return c;
+}
+
+LearnConfig load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the config file (give an existing TOML file, e.g. host/config/learn.toml)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+void validate(const LearnConfig& c) {
+  auto need = [](bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw ConfigError(key + ": " + what);
+  };
+  const Waveform w(c.policy.start, c.policy.period_s, c.policy.amplitude_m);
+  const auto v = w.validate(c.policy.limits);
+  if (!v.empty()) throw ConfigError("policy: the start waveform cannot run: " + v.front().message);
+  need(c.trial.flaps_per_trial >= 1 && c.trial.flaps_per_trial <= 1000, "trial.flaps_per_trial",
+       std::to_string(c.trial.flaps_per_trial) + " (expected 1..1000)");
+  need(c.trial.settle_flaps >= 0 && c.trial.settle_flaps <= 1000, "trial.settle_flaps",
+       std::to_string(c.trial.settle_flaps) + " (expected 0..1000)");
+  need(c.trial.transient_weight > 0.0 && c.trial.transient_weight < 1.0, "trial.transient_weight",
+       std::to_string(c.trial.transient_weight) + " (expected a weight in (0, 1))");
+  need(c.learner.sampler == "gaussian" || c.learner.sampler == "shell", "learner.sampler",
+       "'" + c.learner.sampler + "' (expected gaussian or shell; reshape = true reshapes either)");
+  need(std::isfinite(c.learner.sigma) && c.learner.sigma > 0.0 && c.learner.sigma < 1.0, "learner.sigma",
+       std::to_string(c.learner.sigma) + " (expected 0 < sigma < 1, relative to the mean's norm)");
+  need(std::isfinite(c.learner.learning_rate) && c.learner.learning_rate > 0.0, "learner.learning_rate",
+       std::to_string(c.learner.learning_rate) + " (expected > 0)");
+  try {
+    heave::learning::parse_baseline_mode(c.learner.baseline);
+  } catch (const std::invalid_argument& e) {
+    need(false, "learner.baseline", e.what());
+  }
+  need(c.learner.baseline_decay >= 0.0 && c.learner.baseline_decay < 1.0, "learner.baseline_decay",
+       std::to_string(c.learner.baseline_decay) + " (expected 0 <= decay < 1)");
+  need(std::isfinite(c.learner.knot_bound) && c.learner.knot_bound >= 1.0, "learner.knot_bound",
+       std::to_string(c.learner.knot_bound) + " (expected >= 1: the start's peak knot is 1)");
+  need(c.stop.max_flaps >= 1, "stop.max_flaps", std::to_string(c.stop.max_flaps) + " (expected >= 1)");
+  need(c.stop.convergence_window >= 0, "stop.convergence_window", "expected >= 0 (0 disables)");
+  need(c.stop.convergence_tol > 0.0, "stop.convergence_tol", "expected > 0");
+  need(c.link.heartbeat_s > 0.0 && c.link.rig_timeout_s > c.link.heartbeat_s, "link.heartbeat_s",
+       "expected 0 < heartbeat_s < rig_timeout_s");
+  need(c.link.trial_timeout_s > 0.0 && c.link.center_timeout_s > 0.0, "link.trial_timeout_s",
+       "expected positive timeouts");
+  need(c.link.max_fault_clears >= 0, "link.max_fault_clears", "expected >= 0");
+  need(!c.link.lcm_url.empty(), "link.lcm_url", "empty (expected e.g. udpm://239.255.76.67:7667?ttl=0)");
+}
+
+std::string to_toml(const LearnConfig& c) {
+  toml::array start;
+  for (double p : c.policy.start) start.push_back(p);
+  toml::table root{
+      {"run_id", c.run_id},
+      {"policy", toml::table{{"period_s", c.policy.period_s}, {"amplitude_m", c.policy.amplitude_m},
+                             {"params", start}, {"max_amplitude_m", c.policy.limits.max_amplitude_m},
+                             {"max_speed_mps", c.policy.limits.max_speed_mps},
+                             {"max_accel_mps2", c.policy.limits.max_accel_mps2}}},
+      {"trial", toml::table{{"flaps_per_trial", c.trial.flaps_per_trial}, {"settle_flaps", c.trial.settle_flaps},
+                            {"transient", std::string(transient_mode_name(c.trial.transient))},
+                            {"transient_weight", c.trial.transient_weight}}},
+      {"learner", toml::table{{"sampler", c.learner.sampler}, {"reshape", c.learner.reshape},
+                              {"sigma", c.learner.sigma}, {"learning_rate", c.learner.learning_rate},
+                              {"baseline", c.learner.baseline}, {"baseline_decay", c.learner.baseline_decay},
+                              {"knot_bound", c.learner.knot_bound},
+                              {"seed", static_cast<std::int64_t>(c.learner.seed)}}},
+      {"stop", toml::table{{"max_flaps", c.stop.max_flaps}, {"convergence_window", c.stop.convergence_window},
+                           {"convergence_tol", c.stop.convergence_tol}}},
+      {"link", toml::table{{"lcm_url", c.link.lcm_url}, {"policy_channel", c.link.policy_channel},
+                           {"command_channel", c.link.command_channel}, {"trial_channel", c.link.trial_channel},
+                           {"status_channel", c.link.status_channel}, {"heartbeat_s", c.link.heartbeat_s},
+                           {"rig_timeout_s", c.link.rig_timeout_s}, {"trial_timeout_s", c.link.trial_timeout_s},
+                           {"center_timeout_s", c.link.center_timeout_s},
+                           {"max_fault_clears", c.link.max_fault_clears},
+                           {"key_file", c.link.key_file}}},  // the path only, never the key
+  };
+  std::ostringstream os;
+  os << "# The configuration as run (written by heave; `heave learn --config` reads it back).\n" << root << "\n";
+  return os.str();
+}
+
+}  // namespace heave::session

@@ -1,5 +1,0 @@
-#include "heave/host/version.hpp"
-
-namespace heave::host {
-std::string_view version() noexcept { return HEAVE_HOST_VERSION; }
-}  // namespace heave::host

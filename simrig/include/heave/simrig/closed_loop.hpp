@@ -1,0 +1,29 @@
+// A waveform run through the firmware's own controller on the simulated plant (`heave simulate`
+// without --prescribed): the rig centres the yoke, then runs the waveform, and every flap's record
+// is the rig's own trial (the reward from the rig's sensors, as on the real tank).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "heave/common/waveform.hpp"
+#include "heave/rig/config.hpp"
+#include "heave/sim/plant.hpp"
+#include "heave/sim/prescribed_run.hpp"
+
+namespace heave::simrig {
+
+struct ClosedLoopStats {
+  std::int64_t ticks = 0;    // control ticks run (centering included)
+  double centering_s = 0.0;  // simulated time to READY [s]
+};
+
+// Centre, then run warmup + flaps periods of `w`; one record per recorded flap. kick_radps: spin
+// given to the wing when the run starts (the symmetric rigid wing needs one; it would have died out
+// during centering if given at t = 0). Throws heave::Error when the rig refuses the waveform,
+// centering fails or the run stops early.
+std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
+                                             const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
+                                             ClosedLoopStats* stats = nullptr);
+
+}  // namespace heave::simrig

@@ -1,0 +1,47 @@
+// SessionRig: a SimRig as a learning session's rig (session::RigPort), for `heave demo`, the
+// learning benchmark and the in-process learning tests. The session talks to it exactly as it talks
+// to heave-rig over LCM; time is the simulated clock, so runs are reproducible bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "heave/session/session.hpp"
+#include "heave/sim/plant.hpp"
+
+namespace heave::simrig {
+
+class SimRig;
+
+struct SessionRigOptions {
+  sim::Wing wing = sim::Wing::Rigid;
+  std::uint64_t seed = 1;
+  double noise_level = 1.0;     // plant noise (turbulence, sensors); 0 = noise-free
+  int status_every_ticks = 50;  // HEAVE_STATUS at 20 Hz, as heave-rig publishes it
+};
+
+class SessionRig final : public session::RigPort {
+ public:
+  explicit SessionRig(const SessionRigOptions& options);
+  ~SessionRig() override;
+
+  void send_policy(const heave::policy_t& msg) override;
+  void send_command(const heave::command_t& msg) override;
+
+  // Runs the rig under `session` until the session finishes or `max_sim_s` of simulated time pass.
+  // Returns false on the time limit.
+  bool run(session::Session& session, double max_sim_s);
+
+  double sim_time_s() const;
+  std::int64_t rejected_policies() const { return rejected_; }
+  const std::string& last_rejection() const { return last_rejection_; }
+
+ private:
+  SessionRigOptions options_;
+  std::unique_ptr<SimRig> rig_;
+  std::int64_t rejected_ = 0;
+  std::string last_rejection_;
+};
+
+}  // namespace heave::simrig

@@ -1,0 +1,219 @@
+// LcmLink: raw decoding with reasons, hand-off to RigCore, status/trial publishing. Uses LCM's
+// in-process provider memq:// (the real LCM library, no network).
+#include "heave/rig/io/lcm_link.hpp"
+
+#include <gtest/gtest.h>
+#include <heave/command_t.hpp>
+#include <heave/policy_t.hpp>
+#include <heave/status_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "heave/rig/config.hpp"
+#include "heave/rig/rig_core.hpp"
+#include "heave/common/lcm_subscribe.hpp"
+
+namespace heave::rig::io {
+namespace {
+
+heave::policy_t sine_policy(std::int64_t seq, double amplitude_m = 0.03) {
+  heave::policy_t p{};
+  p.utime = 1;
+  p.run_id = 1;
+  p.seq = seq;
+  p.period_s = 1.0;
+  p.amplitude_m = amplitude_m;
+  p.num_params = 5;
+  p.params = {0.5, 0.866, 1.0, 0.866, 0.5};
+  p.tag_length = 0;
+  return p;
+}
+
+template <class Msg>
+std::vector<std::uint8_t> bytes_of(const Msg& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  EXPECT_EQ(m.encode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size()));
+  return b;
+}
+
+// Big-endian int32 poke at `at` (LCM's wire order).
+void poke32(std::vector<std::uint8_t>& b, std::size_t at, std::int32_t v) {
+  const auto u = static_cast<std::uint32_t>(v);
+  for (int i = 0; i < 4; ++i) b[at + static_cast<std::size_t>(i)] = std::uint8_t(u >> (24 - 8 * i));
+}
+
+TEST(LcmLinkDecode, AValidPolicyAndCommandPass) {
+  const auto p = bytes_of(sine_policy(3));
+  EXPECT_EQ(check_policy_bytes(p.data(), p.size(), 4096), "");
+  heave::command_t c{};
+  c.command = heave::command_t::CENTER;
+  const auto cb = bytes_of(c);
+  EXPECT_EQ(check_command_bytes(cb.data(), cb.size(), 4096), "");
+}
+
+TEST(LcmLinkDecode, WrongFingerprintIsNamed) {
+  heave::command_t c{};
+  const auto cb = bytes_of(c);  // a command sent on the policy channel
+  const std::string why = check_policy_bytes(cb.data(), cb.size(), 4096);
+  EXPECT_NE(why.find("fingerprint"), std::string::npos) << why;
+  EXPECT_NE(why.find("policy_t"), std::string::npos) << why;
+}
+
+TEST(LcmLinkDecode, OversizedAndShortMessagesAreNamed) {
+  std::vector<std::uint8_t> big(5000, 0);
+  EXPECT_NE(check_policy_bytes(big.data(), big.size(), 4096).find("exceeds the limit of 4096"), std::string::npos);
+  std::vector<std::uint8_t> tiny(7, 0);
+  EXPECT_NE(check_command_bytes(tiny.data(), tiny.size(), 4096).find("too short"), std::string::npos);
+}
+
+TEST(LcmLinkDecode, CountFieldsThatDoNotFitAreRejectedBeforeDecoding) {
+  auto p = bytes_of(sine_policy(3));
+  poke32(p, 48, -1);
+  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).find("num_params = -1"), std::string::npos);
+  poke32(p, 48, 0x7fffffff);  // would make lcm's decode resize a vector to 16 GB
+  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).find("num_params"), std::string::npos);
+  auto p2 = bytes_of(sine_policy(3));
+  poke32(p2, 48 + 4 + 5 * 8, 99);  // tag_length beyond the end
+  EXPECT_NE(check_policy_bytes(p2.data(), p2.size(), 4096).find("tag_length = 99"), std::string::npos);
+}
+
+TEST(LcmLinkDecode, RandomBytesNeverPass) {
+  std::mt19937 rng(7);
+  for (int i = 0; i < 2000; ++i) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(rng() % 200));
+    for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+    EXPECT_NE(check_policy_bytes(b.data(), b.size(), 4096), "");
+    EXPECT_NE(check_command_bytes(b.data(), b.size(), 4096), "");
+  }
+}
+
+struct StatusSink {
+  heave::status_t last{};
+  int count = 0;
+  void on(const lcm::ReceiveBuffer*, const std::string&, const heave::status_t* s) {
+    last = *s;
+    ++count;
+  }
+};
+
+class LcmLinkTest : public ::testing::Test {
+ protected:
+  LcmLinkTest() : core_(RigConfig{}), link_(core_, options()) {
+    heave::lcm_subscribe<&StatusSink::on>(link_.lcm(), "HEAVE_STATUS", &sink_);
+  }
+  static LcmLinkOptions options() {
+    LcmLinkOptions o;
+    o.url = "memq://";
+    o.status_rate_hz = 1000.0;  // every service() pass publishes
+    return o;
+  }
+  // Delivers everything queued in memq and publishes a status that the sink then receives.
+  void pump() {
+    for (int i = 0; i < 4; ++i) link_.service(0);
+    while (link_.lcm().handleTimeout(0) > 0) {}
+  }
+  void publish_raw(const std::string& channel, const std::vector<std::uint8_t>& b) {
+    link_.lcm().publish(channel, b.data(), static_cast<unsigned>(b.size()));
+  }
+
+  RigCore core_;
+  LcmLink link_;
+  StatusSink sink_;
+};
+
+TEST_F(LcmLinkTest, GarbageOnThePolicyChannelShowsItsReasonInStatus) {
+  publish_raw("HEAVE_POLICY", std::vector<std::uint8_t>(40, 0xAB));
+  pump();
+  ASSERT_GT(sink_.count, 0);
+  EXPECT_NE(sink_.last.rejection.find("HEAVE_POLICY rejected"), std::string::npos) << sink_.last.rejection;
+  EXPECT_NE(sink_.last.rejection.find("fingerprint"), std::string::npos) << sink_.last.rejection;
+  const auto c = link_.counters();
+  EXPECT_EQ(c.policies_received, 1u);
+  EXPECT_EQ(c.policies_rejected, 1u);
+  EXPECT_EQ(c.malformed, 1u);
+}
+
+TEST_F(LcmLinkTest, AValidPolicyReachesTheCoreAndIsPending) {
+  const auto p = sine_policy(1);
+  link_.lcm().publish("HEAVE_POLICY", &p);
+  pump();
+  EXPECT_EQ(link_.counters().policies_rejected, 0u) << link_.last_rejection();
+  EXPECT_EQ(link_.counters().malformed, 0u);
+  ASSERT_GT(sink_.count, 0);
+  EXPECT_EQ(sink_.last.rejection, "");
+}
+
+TEST_F(LcmLinkTest, APolicyBeyondTheRigsLimitsIsRejectedWithTheCoresReason) {
+  const auto p = sine_policy(1, /*amplitude_m=*/0.5);  // ten times the yoke's travel
+  link_.lcm().publish("HEAVE_POLICY", &p);
+  pump();
+  EXPECT_EQ(link_.counters().policies_rejected, 1u);
+  EXPECT_EQ(link_.counters().malformed, 0u) << "it decoded; the core refused it";
+  EXPECT_NE(link_.last_rejection().find("amplitude"), std::string::npos) << link_.last_rejection();
+  ASSERT_GT(sink_.count, 0);
+  EXPECT_EQ(sink_.last.rejected_seq, 1);
+  EXPECT_FALSE(sink_.last.rejection.empty());
+}
+
+TEST_F(LcmLinkTest, TruncatedCommandIsRejected) {
+  heave::command_t c{};
+  c.command = heave::command_t::CENTER;
+  auto b = bytes_of(c);
+  b.resize(b.size() - 2);
+  publish_raw("HEAVE_COMMAND", b);
+  pump();
+  EXPECT_EQ(link_.counters().commands_rejected, 1u);
+  EXPECT_NE(sink_.last.rejection.find("HEAVE_COMMAND rejected"), std::string::npos) << sink_.last.rejection;
+}
+
+// The thread blocks between statuses (here 100 s apart) instead of polling every millisecond: a
+// message still wakes it at once, and stop() ends the wait at once.
+TEST(LcmLinkThread, SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce) {
+  using Clock = std::chrono::steady_clock;
+  RigCore core{RigConfig{}};
+  LcmLinkOptions o;
+  o.url = "memq://";
+  o.status_rate_hz = 0.01;
+  LcmLink link(core, o);
+  const auto wait_for = [&](auto pred) {
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (!pred() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return pred();
+  };
+  link.start();
+  ASSERT_TRUE(wait_for([&] { return link.counters().status_published == 1; })) << "the first status is due at once";
+  const std::vector<std::uint8_t> garbage(40, 0xAB);
+  link.lcm().publish("HEAVE_POLICY", garbage.data(), static_cast<unsigned>(garbage.size()));
+  ASSERT_TRUE(wait_for([&] { return link.counters().status_published == 2; }))
+      << "the rejection's status must go out when the message arrives, not at the next 100 s period";
+  EXPECT_EQ(link.counters().policies_rejected, 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(link.counters().status_published, 2u) << "nothing is due: no status until the period";
+  const auto t0 = Clock::now();
+  link.stop();
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(20)) << "stop() waited out the status period";
+  EXPECT_EQ(link.counters().status_published, 3u) << "stop() publishes a final status";
+}
+
+TEST(LcmLinkOptionsCheck, BadUrlAndRateAreNamed) {
+  RigCore core{RigConfig{}};
+  LcmLinkOptions o;
+  o.url = "nosuchprovider://x";
+  try {
+    LcmLink link(core, o);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nosuchprovider://x"), std::string::npos) << e.what();
+  }
+  o.url = "memq://";
+  o.status_rate_hz = 0.0;
+  EXPECT_THROW(LcmLink(core, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace heave::rig::io
