@@ -1,5 +1,6 @@
 # heave_common: the contracts shared by two or more parts (docs/design.md §2): waveform, reward,
-# CAN frames and bus backends, the host -> rig message builders, the rig's shared constants.
+# CAN frames and bus backends, the host -> rig message builders, the rig's shared constants
+# and the error base (heave::Error).
 add_library(heave_common
   src/waveform.cpp
   src/reward_integrator.cpp

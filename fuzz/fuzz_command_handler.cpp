@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     HEAVE_FUZZ_CHECK(m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) == static_cast<int>(bytes.size()));
     HEAVE_FUZZ_CHECK(m.command >= C::CENTER && m.command <= C::HEARTBEAT);
     if (w.keyed) {
-      HEAVE_FUZZ_CHECK(auth::check_tag(m, fuzz::fuzz_key()).empty());
+      HEAVE_FUZZ_CHECK(!auth::check_tag(m, fuzz::fuzz_key()));
       if (last_seq) HEAVE_FUZZ_CHECK(m.seq > *last_seq);
     }
     if (m.command != C::ESTOP) {

@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const Waveform wave(params, m.period_s, m.amplitude_m);
     HEAVE_FUZZ_CHECK(wave.well_formed() && wave.validate(w.rig.cfg.limits).empty());
-    if (w.keyed) HEAVE_FUZZ_CHECK(auth::check_tag(m, fuzz::fuzz_key()).empty());
+    if (w.keyed) HEAVE_FUZZ_CHECK(!auth::check_tag(m, fuzz::fuzz_key()));
     const auto it = last_seq_of_run.find(m.run_id);
     if (it != last_seq_of_run.end()) HEAVE_FUZZ_CHECK(m.seq > it->second);
     last_seq_of_run[m.run_id] = m.seq;

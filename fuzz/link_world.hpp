@@ -70,10 +70,10 @@ struct LinkWorld {
     std::vector<std::uint8_t> b(p, p + n);
     // lcm-gen's decode trusts array counts (a negative one throws length_error): check first, as
     // the link does.
-    const std::string bad = std::is_same_v<Msg, heave::policy_t> ? heave::rig::check_policy_bytes(p, n, 4096)
-                                                                : heave::rig::check_command_bytes(p, n, 4096);
+    const heave::Rejection bad = std::is_same_v<Msg, heave::policy_t> ? heave::rig::io::check_policy_bytes(p, n, 4096)
+                                                                : heave::rig::io::check_command_bytes(p, n, 4096);
     Msg m;
-    if (!bad.empty() || m.decode(p, 0, static_cast<int>(n)) != static_cast<int>(n)) return b;
+    if (bad || m.decode(p, 0, static_cast<int>(n)) != static_cast<int>(n)) return b;
     m.seq = epoch + static_cast<std::int64_t>(static_cast<std::uint64_t>(m.seq) % 4096);
     m.run_id = 7 + (m.run_id & 1);
     if (host_signs) heave::auth::sign(m, fuzz_key());

@@ -9,17 +9,14 @@
 #include <vector>
 
 #include "heave/simrig/sim_rig.hpp"
+#include "heave/common/clock.hpp"
 
 namespace {
 
 using heave::simrig::SimRig;
 using heave::simrig::SimRigOptions;
 
-std::int64_t now_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
-}
+using heave::clock::mono_ns;
 
 // A rig centred and running the nominal sine, its host feeding a policy every period.
 struct RunningRig {
@@ -45,9 +42,9 @@ void BM_TickCompute(benchmark::State& state) {
   std::vector<std::int64_t> samples;
   samples.reserve(1 << 20);
   for (auto _ : state) {
-    const std::int64_t t0 = now_ns();
+    const std::int64_t t0 = mono_ns();
     r.rig.loop().tick_and_send();
-    const std::int64_t t1 = now_ns();
+    const std::int64_t t1 = mono_ns();
     state.SetIterationTime(double(t1 - t0) * 1e-9);
     if (samples.size() < samples.capacity()) samples.push_back(t1 - t0);
     r.rig.devices().poll();
@@ -69,12 +66,12 @@ void BM_ClosedLoopSimulatedTimeRatio(benchmark::State& state) {
   const std::int64_t ticks_per_iter = 1000;  // one second of simulated time
   std::int64_t wall_ns = 0;
   for (auto _ : state) {
-    const std::int64_t t0 = now_ns();
+    const std::int64_t t0 = mono_ns();
     for (std::int64_t i = 0; i < ticks_per_iter; ++i) {
       r.rig.step_rt();
       r.feed();
     }
-    wall_ns += now_ns() - t0;
+    wall_ns += mono_ns() - t0;
   }
   const double sim_s = double(state.iterations()) * double(ticks_per_iter) * 1e-3;
   state.counters["sim_time_ratio"] = sim_s / (double(wall_ns) * 1e-9);

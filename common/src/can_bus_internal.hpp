@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "heave/common/can_bus.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::can::detail {
 
@@ -23,7 +24,7 @@ static_assert(sizeof(can_frame) == CAN_MTU, "struct can_frame must be exactly CA
   std::string msg = "open_bus(\"" + std::string(uri) + "\"): " + std::string(call) + " failed";
   if (err != 0) msg += std::string(": ") + std::strerror(err);
   if (!hint.empty()) msg += ". " + std::string(hint);
-  throw std::runtime_error(msg);
+  throw heave::Error(msg);
 }
 
 // Milliseconds for poll(), rounded up so a short positive timeout still waits.

@@ -14,5 +14,5 @@ add_library(heave_rig_core
   src/rig_core_link.cpp
 )
 target_include_directories(heave_rig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(heave_rig_core PUBLIC heave_common heave_lcmtypes tomlplusplus::tomlplusplus
+target_link_libraries(heave_rig_core PUBLIC heave_common heave_config heave_lcmtypes
                       PRIVATE heave_warnings)

@@ -14,6 +14,7 @@
 
 #include "heave/bench/report.hpp"
 #include "commands.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::cli {
 namespace {
@@ -51,7 +52,7 @@ std::vector<std::string> split(const std::string& text) {
 std::string self_exe() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the heave executable (/proc/self/exe)");
+  if (ec) throw heave::Error("cannot find the heave executable (/proc/self/exe)");
   return p.string();
 }
 
@@ -106,7 +107,7 @@ std::map<Algo, Hyper> sweep(const BenchOptions& o, const std::vector<Algo>& algo
       }
   const std::vector<RunResult> results = run_all(specs, o.jobs, "sweep");
   std::FILE* csv = std::fopen((out / "sweep.csv").c_str(), "w");
-  if (!csv) throw std::runtime_error("cannot write " + (out / "sweep.csv").string());
+  if (!csv) throw heave::Error("cannot write " + (out / "sweep.csv").string());
   std::fprintf(csv, "algorithm,setting,hyper,score_auc,final_median,centre\n");
   std::map<Algo, Hyper> best;
   std::map<Algo, double> best_score;

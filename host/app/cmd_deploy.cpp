@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "heave/status_t.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::cli {
 namespace {
@@ -70,14 +71,14 @@ class StatusCatcher {
 std::optional<status_t> wait_for_status(const RigStatusOptions& o) {
   lcm::LCM lcm(o.lcm_url);
   if (!lcm.good())
-    throw std::runtime_error("cannot open LCM at '" + o.lcm_url + "' (expected a URL like udpm://239.255.76.67:7667?ttl=1)");
+    throw heave::Error("cannot open LCM at '" + o.lcm_url + "' (expected a URL like udpm://239.255.76.67:7667?ttl=1)");
   StatusCatcher catcher(o.expect_version);
   lcm::Subscription* sub = heave::lcm_subscribe<&StatusCatcher::on_status>(lcm, o.channel, &catcher);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.timeout_s);
   while (!catcher.heard()) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
-    if (lcm.handleTimeout(static_cast<int>(left.count())) < 0) throw std::runtime_error("LCM receive failed");
+    if (lcm.handleTimeout(static_cast<int>(left.count())) < 0) throw heave::Error("LCM receive failed");
   }
   lcm.unsubscribe(sub);
   return catcher.heard();

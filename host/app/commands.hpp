@@ -7,11 +7,13 @@
 
 #include <stdexcept>
 #include <string>
+#include "heave/common/error.hpp"
 
 namespace heave::cli {
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+class UsageError : public heave::Error {
+ public:
+  using heave::Error::Error;
 };
 
 // Parses "a,b,c" into doubles; throws UsageError naming the flag on anything that is not a number.

@@ -1,5 +1,6 @@
 # heave_learning: the learner (weight perturbation, samplers, SNR, reshaping, gradient estimates)
-# and the peer optimisers. Eigen, NLopt and Ceres only: no LCM, no TOML, no I/O.
+# and the peer optimisers. heave_common (for heave::Error), Eigen, NLopt and Ceres only: no LCM, no
+# TOML, no I/O.
 add_library(heave_learning
   src/random.cpp
   src/sampler.cpp
@@ -20,4 +21,4 @@ add_library(heave_learning
   src/peers/nlopt_peer.cpp
 )
 target_include_directories(heave_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(heave_learning PUBLIC Eigen3::Eigen NLopt::nlopt Ceres::ceres PRIVATE heave_warnings)
+target_link_libraries(heave_learning PUBLIC heave_common Eigen3::Eigen NLopt::nlopt Ceres::ceres PRIVATE heave_warnings)

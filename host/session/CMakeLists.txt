@@ -10,5 +10,5 @@ add_library(heave_session
   src/progress.cpp
 )
 target_include_directories(heave_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(heave_session PUBLIC heave_learning heave_common heave_auth heave_lcmtypes lcm::lcm
-                      tomlplusplus::tomlplusplus PRIVATE heave_warnings)
+target_link_libraries(heave_session PUBLIC heave_learning heave_config heave_common heave_auth heave_lcmtypes lcm::lcm
+                      PRIVATE heave_warnings)

@@ -1,5 +1,6 @@
 // The four CAN devices on a Plant, in lockstep with the rig's SYNC (see the header's contract).
 #include "heave/sim/device_emulator.hpp"
+#include "heave/common/splitmix64.hpp"
 
 #include <cmath>
 
@@ -11,23 +12,16 @@ namespace {
 constexpr double kHeartbeatPeriod_s = 0.1;
 constexpr std::uint16_t kDriveFaultCode = 0x2310;  // the drive's own code for the injected fault
 constexpr Node kDevices[] = {Node::LinearEncoder, Node::RotaryEncoder, Node::LoadCell, Node::Drive};
-
-std::uint64_t mix(std::uint64_t x) noexcept {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 }  // namespace
 
 DeviceEmulator::DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults,
                                std::uint64_t seed) noexcept
-    : plant_(plant), bus_(bus), faults_(faults), rng_(mix(seed ^ 0xD1CEull)) {}
+    : plant_(plant), bus_(bus), faults_(faults), rng_(splitmix64_hash(seed ^ 0xD1CEull)) {}
 
 bool DeviceEmulator::drop_draw() noexcept {
   if (!(faults_.drop_fraction > 0.0)) return false;
-  rng_ = mix(rng_);
-  return double(rng_ >> 11) * 0x1.0p-53 < faults_.drop_fraction;
+  rng_ = splitmix64_hash(rng_);
+  return unit_interval(rng_) < faults_.drop_fraction;
 }
 
 void DeviceEmulator::send(Node from, const can_frame& frame) noexcept {

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "hydrodynamics.hpp"
+#include "heave/common/splitmix64.hpp"
 
 namespace heave::sim {
 
@@ -22,12 +23,6 @@ using detail::sign;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-std::uint64_t splitmix64(std::uint64_t& x) noexcept {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
 // h / (1 + h), the implicit-Euler gain of a first-order lag; for the small h of a 1 ms tick its
@@ -75,7 +70,7 @@ double Plant::next_uniform() noexcept {  // xoshiro256**, in (0, 1)
   const std::uint64_t t = rng_[1] << 17;
   rng_[2] ^= rng_[0]; rng_[3] ^= rng_[1]; rng_[1] ^= rng_[2]; rng_[0] ^= rng_[3];
   rng_[2] ^= t; rng_[3] = rotl(rng_[3], 45);
-  return (double(result >> 11) + 0.5) * 0x1.0p-53;
+  return open_unit_interval(result);
 }
 
 // Marsaglia's polar method with the spare kept: a point uniform in the unit disc (π/4 of the draws

@@ -5,13 +5,14 @@
 #include <string>
 
 #include "heave/simrig/sim_rig.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::simrig {
 namespace {
 
 [[noreturn]] void fail(SimRig& rig, const std::string& what) {
   const heave::status_t st = rig.core().status_snapshot();
-  throw std::runtime_error(what + " (rig state " + std::to_string(int(rig.state())) +
+  throw heave::Error(what + " (rig state " + std::to_string(int(rig.state())) +
                            (st.fault_message.empty() ? std::string() : ": " + st.fault_message) + ")");
 }
 

@@ -123,34 +123,34 @@ TEST(SignedMessage, SignedPolicyAndCommandCheckOut) {
   heave::policy_t p = policy();
   sign(p, key);
   EXPECT_EQ(p.tag_length, 32);
-  EXPECT_EQ(check_tag(p, key), "");
+  EXPECT_EQ(check_tag(p, key), std::nullopt);
   heave::command_t c{};
   c.seq = 9;
   c.command = heave::command_t::START;
   sign(c, key);
-  EXPECT_EQ(check_tag(c, key), "");
+  EXPECT_EQ(check_tag(c, key), std::nullopt);
   sign(c, key);  // re-signing covers the message without the old tag: same tag
-  EXPECT_EQ(check_tag(c, key), "");
+  EXPECT_EQ(check_tag(c, key), std::nullopt);
 }
 
 TEST(SignedMessage, EveryWrongTagIsNamed) {
   const Key key = parse_key_hex(kHexKey);
   const Key other = parse_key_hex(std::string(64, '7'));
   heave::policy_t p = policy();
-  EXPECT_NE(check_tag(p, key).find("unsigned"), std::string::npos);
+  EXPECT_NE(check_tag(p, key).value_or("").find("unsigned"), std::string::npos);
   sign(p, other);
-  EXPECT_NE(check_tag(p, key).find("does not match"), std::string::npos);
+  EXPECT_NE(check_tag(p, key).value_or("").find("does not match"), std::string::npos);
   sign(p, key);
   heave::policy_t altered = p;
   altered.params[2] = 0.9;  // any field changed after signing
-  EXPECT_NE(check_tag(altered, key).find("does not match"), std::string::npos);
+  EXPECT_NE(check_tag(altered, key).value_or("").find("does not match"), std::string::npos);
   altered = p;
   altered.seq += 1;
-  EXPECT_NE(check_tag(altered, key).find("does not match"), std::string::npos);
+  EXPECT_NE(check_tag(altered, key).value_or("").find("does not match"), std::string::npos);
   altered = p;
   altered.tag.resize(16);
   altered.tag_length = 16;
-  EXPECT_NE(check_tag(altered, key).find("tag_length 16"), std::string::npos);
+  EXPECT_NE(check_tag(altered, key).value_or("").find("tag_length 16"), std::string::npos);
 }
 
 }  // namespace

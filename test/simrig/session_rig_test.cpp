@@ -1,1 +1,154 @@
-// PLACEHOLDER: to be written
+// SessionRig (session_rig.hpp): a SimRig as a learning session's rig. A short session finishes on
+// its budget with the rig's trials in order, a policy the rig refuses is counted with its reason,
+// run() reports a too-short time limit, and the simulated clock makes a run reproducible bit for
+// bit (as `heave demo` and test/e2e/learning_test.cpp rely on).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "heave/common/rig_spec.hpp"
+#include "heave/session/run_directory.hpp"
+#include "heave/simrig/session_rig.hpp"
+
+namespace heave::simrig {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kFlaps = 20;
+
+session::LearnConfig learn_config() {
+  session::LearnConfig c;
+  c.run_id = 3;
+  c.policy.period_s = rig_spec::kNominalPeriod_s;
+  c.policy.amplitude_m = rig_spec::kNominalAmplitude_m;
+  c.stop.max_flaps = kFlaps;
+  return c;
+}
+
+struct Outcome {
+  bool in_time = false;
+  session::Session::Phase phase = session::Session::Phase::WaitRig;
+  std::string outcome;
+  double sim_time_s = 0.0;
+  std::int64_t rejected = 0;
+  std::vector<heave::trial_t> trials;    // as the session logged them
+  std::set<std::int64_t> policy_seqs;    // every policy it sent
+  std::vector<double> trial_rewards;
+  std::string learner_state;
+};
+
+Outcome run(std::uint64_t seed, double noise, double max_sim_s = rig_spec::kNominalPeriod_s * (2.0 * kFlaps + 200.0)) {
+  const fs::path d = fs::temp_directory_path() / ("heave_session_rig_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  SessionRigOptions o;
+  o.seed = seed;
+  o.noise_level = noise;
+  SessionRig rig(o);
+  Outcome r;
+  {
+    auto dir = session::RunDirectory::create(d, learn_config());
+    dir->set_durable(false);
+    session::Session s(learn_config(), dir.get(), rig, nullptr);
+    r.in_time = rig.run(s, max_sim_s);
+    r.phase = s.phase();
+    r.outcome = s.outcome();
+    r.trial_rewards = s.trial_rewards();
+    r.learner_state = s.learner().save();
+  }
+  r.sim_time_s = rig.sim_time_s();
+  r.rejected = rig.rejected_policies();
+  for (const auto& e : session::RunDirectory::read_log(d / session::RunDirectory::kLogFile)) {
+    if (e.kind == session::LoggedEvent::Kind::Trial) r.trials.push_back(e.trial);
+    if (e.kind == session::LoggedEvent::Kind::Policy) r.policy_seqs.insert(e.policy.seq);
+  }
+  fs::remove_all(d);
+  return r;
+}
+
+TEST(SessionRig, ANoiseFreeSessionRunsToItsBudgetWithTheRigsTrialsInOrder) {
+  const Outcome r = run(1, 0.0);
+  ASSERT_TRUE(r.in_time);
+  EXPECT_EQ(r.phase, session::Session::Phase::Done) << r.outcome;
+  EXPECT_NE(r.outcome.find("flap budget of 20"), std::string::npos) << r.outcome;
+  EXPECT_EQ(r.rejected, 0);
+  // The budget's flaps, each a period of simulated time, after bring-up (centring takes some).
+  ASSERT_EQ(r.trials.size(), static_cast<std::size_t>(kFlaps));
+  EXPECT_GT(r.sim_time_s, kFlaps * rig_spec::kNominalPeriod_s);
+  for (std::size_t i = 0; i < r.trials.size(); ++i) {
+    const heave::trial_t& t = r.trials[i];
+    EXPECT_EQ(t.trial_index, static_cast<std::int64_t>(i)) << "no gaps, no repeats";
+    EXPECT_EQ(t.run_id, 3);
+    EXPECT_TRUE(r.policy_seqs.count(t.policy_seq)) << "trial " << i << " ran seq " << t.policy_seq << ", never sent";
+    EXPECT_EQ(t.flags & heave::trial_t::POLICY_LATE, 0) << "in lockstep no policy is late (trial " << i << ")";
+    EXPECT_GT(t.reward, 0.0) << i;
+    EXPECT_NEAR(t.period_s, 1.0, 1e-9) << i;
+    if (i > 0) {
+      EXPECT_GT(t.policy_seq, r.trials[i - 1].policy_seq) << "one flap per candidate: a new seq every period";
+      EXPECT_GT(t.utime, r.trials[i - 1].utime);
+    }
+  }
+  EXPECT_EQ(r.trial_rewards.size(), r.trials.size());
+}
+
+TEST(SessionRig, TheSameSeedRunsBitForBitAndAnotherDoesNot) {
+  const Outcome a = run(7, 1.0), b = run(7, 1.0), c = run(8, 1.0);
+  ASSERT_TRUE(a.in_time && b.in_time && c.in_time);
+  ASSERT_EQ(a.trials.size(), b.trials.size());
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].reward), std::bit_cast<std::uint64_t>(b.trials[i].reward)) << i;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].distance_m), std::bit_cast<std::uint64_t>(b.trials[i].distance_m));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].work_J), std::bit_cast<std::uint64_t>(b.trials[i].work_J));
+    EXPECT_EQ(a.trials[i].policy_seq, b.trials[i].policy_seq);
+    EXPECT_EQ(a.trials[i].utime, b.trials[i].utime) << "rig time is simulated time";
+  }
+  EXPECT_EQ(a.learner_state, b.learner_state);
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.sim_time_s), std::bit_cast<std::uint64_t>(b.sim_time_s));
+  ASSERT_FALSE(c.trials.empty());
+  EXPECT_NE(a.trials.back().reward, c.trials.back().reward) << "the plant's noise seed must matter";
+}
+
+TEST(SessionRig, ARefusedPolicyIsCountedWithTheRigsReason) {
+  SessionRig rig(SessionRigOptions{});
+  EXPECT_EQ(rig.rejected_policies(), 0);
+  EXPECT_EQ(rig.last_rejection(), "");
+  heave::policy_t p{};
+  p.run_id = 3;
+  p.seq = 1;
+  p.period_s = 1.0;
+  p.amplitude_m = 0.05;
+  p.num_params = 3;
+  p.params = {0.5, 1.0, 0.5};
+  rig.send_policy(p);
+  EXPECT_EQ(rig.rejected_policies(), 1);
+  EXPECT_NE(rig.last_rejection().find("exactly 5"), std::string::npos) << rig.last_rejection();
+  p.seq = 2;
+  p.num_params = 5;
+  const auto sine = Waveform::preset_params(Preset::Sine);
+  p.params.assign(sine.begin(), sine.end());
+  rig.send_policy(p);  // a good one is taken and leaves the count alone
+  EXPECT_EQ(rig.rejected_policies(), 1);
+  p.seq = 2;  // again: stale
+  rig.send_policy(p);
+  EXPECT_EQ(rig.rejected_policies(), 2);
+  EXPECT_NE(rig.last_rejection().find("stale"), std::string::npos) << rig.last_rejection();
+}
+
+TEST(SessionRig, RunSaysFalseWhenTheSimulatedTimeRunsOut) {
+  SessionRig rig(SessionRigOptions{});
+  session::Session s(learn_config(), nullptr, rig, nullptr);
+  EXPECT_FALSE(rig.run(s, 2.0));  // 20 flaps of 1 s cannot fit
+  EXPECT_FALSE(s.finished()) << s.outcome();
+  EXPECT_GT(rig.sim_time_s(), 2.0);
+  EXPECT_LT(rig.sim_time_s(), 2.0 + 2 * rig_spec::kTick_s);
+}
+
+}  // namespace
+}  // namespace heave::simrig

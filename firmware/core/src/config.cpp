@@ -1,13 +1,16 @@
 #include "heave/rig/config.hpp"
 
-#include <toml++/toml.h>
-
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
 
+#include "heave/config/toml_section.hpp"
+
 namespace heave::rig {
+
+using config::TomlSection;
+using config::parse_toml;
+using config::read_config_file;
 
 namespace {
 
@@ -18,79 +21,6 @@ std::string num(double v) {
   return os.str();
 }
 
-// Reads one [section]: every key is range-checked; keys not read are reported as unknown.
-class Section {
- public:
-  Section(const toml::table& root, std::string name, std::string_view source)
-      : name_(std::move(name)), source_(source) {
-    const toml::node* n = root.get(name_);
-    if (n && !n->is_table()) throw ConfigError(where(name_) + " must be a table [" + name_ + "]");
-    table_ = n ? n->as_table() : nullptr;
-  }
-
-  // lo/hi inclusive unless open_lo: the range goes into the message.
-  void real(const char* key, double& dst, double lo, double hi, bool open_lo = false) {
-    seen_.insert(key);
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    if (!n) return;  // keep the documented default
-    if (!n->is_number()) throw ConfigError(where(key) + " must be a number in " + range(lo, hi, open_lo));
-    const double v = n->value<double>().value_or(NAN);
-    if (!std::isfinite(v) || (open_lo ? v <= lo : v < lo) || v > hi)
-      throw ConfigError(where(key) + " = " + num(v) + " is outside the allowed range " + range(lo, hi, open_lo));
-    dst = v;
-  }
-  void integer(const char* key, std::int32_t& dst, std::int64_t lo, std::int64_t hi) {
-    seen_.insert(key);
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    if (!n) return;
-    if (!n->is_integer())
-      throw ConfigError(where(key) + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    const std::int64_t v = n->value<std::int64_t>().value_or(0);
-    if (v < lo || v > hi)
-      throw ConfigError(where(key) + " = " + std::to_string(v) + " is outside the allowed range [" +
-                        std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    dst = static_cast<std::int32_t>(v);
-  }
-  void boolean(const char* key, bool& dst) {
-    seen_.insert(key);
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    if (!n) return;
-    if (!n->is_boolean()) throw ConfigError(where(key) + " must be true or false");
-    dst = n->value<bool>().value_or(dst);
-  }
-  // A file path; "" is allowed and means "none".
-  void path(const char* key, std::string& dst) {
-    seen_.insert(key);
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    if (!n) return;
-    if (!n->is_string()) throw ConfigError(where(key) + " must be a string (a file path, or \"\" for none)");
-    dst = n->value<std::string>().value_or("");
-    if (dst.find('\0') != std::string::npos) throw ConfigError(where(key) + " contains a NUL character");
-  }
-  void reject_unknown() const {
-    if (!table_) return;
-    for (auto&& [k, v] : *table_) {
-      if (!seen_.count(std::string(k.str()))) {
-        std::string known;
-        for (const auto& s : seen_) known += (known.empty() ? "" : ", ") + s;
-        throw ConfigError(where(std::string(k.str())) + " is not a known key; known keys of [" + name_ + "]: " + known);
-      }
-    }
-  }
-
- private:
-  std::string where(const std::string& key) const {
-    return std::string(source_) + ": " + (key == name_ ? key : name_ + "." + key);
-  }
-  static std::string range(double lo, double hi, bool open_lo) {
-    return std::string(open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]";
-  }
-  std::string name_;
-  std::string_view source_;
-  const toml::table* table_ = nullptr;
-  std::set<std::string> seen_;
-};
-
 void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   const std::set<std::string> sections{"calibration", "reward", "centering", "control", "safety", "link", "limits"};
   for (auto&& [k, v] : root) {
@@ -99,7 +29,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
           std::string(src) + ": [" + std::string(k.str()) +
           "] is not a known section; known: calibration, reward, centering, control, safety, link, limits");
   }
-  Section cal(root, "calibration", src);
+  TomlSection cal(root, "calibration", src);
   cal.real("linear_m_per_count", c.calibration.linear_m_per_count, 0.0, 1e-3, true);
   cal.integer("rotary_counts_per_rev", c.calibration.rotary_counts_per_rev, 4, 1 << 24);
   cal.real("loadcell_N_per_count", c.calibration.loadcell_N_per_count, -1.0, 1.0);
@@ -109,12 +39,12 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   cal.real("effective_radius_m", c.calibration.effective_radius_m, 0.0, 5.0, true);
   cal.reject_unknown();
 
-  Section rew(root, "reward", src);
+  TomlSection rew(root, "reward", src);
   rew.real("mass_kg", c.reward.mass_kg, 0.0, 1000.0, true);
   rew.real("min_work_J", c.reward.min_work_J, 0.0, 1.0, true);
   rew.reject_unknown();
 
-  Section cen(root, "centering", src);
+  TomlSection cen(root, "centering", src);
   cen.real("stroke_m", c.centering.stroke_m, 0.0, 1.0, true);
   cen.real("stroke_tolerance_m", c.centering.stroke_tolerance_m, 0.0, 0.1, true);
   cen.real("speed_mps", c.centering.speed_mps, 0.0, 1.0, true);
@@ -128,7 +58,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   cen.real("settle_time_s", c.centering.settle_time_s, 0.0, 60.0);
   cen.reject_unknown();
 
-  Section ctl(root, "control", src);
+  TomlSection ctl(root, "control", src);
   ctl.real("tick_period_s", c.control.tick_period_s, 1e-4, 0.01);
   ctl.real("kp_Nm_per_m", c.control.kp_Nm_per_m, 0.0, 1e5, true);
   ctl.real("kd_Nms_per_m", c.control.kd_Nms_per_m, 0.0, 1e4);
@@ -140,7 +70,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   ctl.real("ramp_speed_mps", c.control.ramp_speed_mps, 0.0, 1.0, true);
   ctl.reject_unknown();
 
-  Section saf(root, "safety", src);
+  TomlSection saf(root, "safety", src);
   saf.real("travel_limit_m", c.safety.travel_limit_m, 0.0, 1.0, true);
   saf.real("speed_limit_mps", c.safety.speed_limit_mps, 0.0, 20.0, true);
   saf.real("saturation_max_s", c.safety.saturation_max_s, 0.0, 60.0, true);
@@ -152,14 +82,14 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   saf.real("loadcell_limit_N", c.safety.loadcell_limit_N, 0.0, 1e5, true);
   saf.reject_unknown();
 
-  Section lnk(root, "link", src);
+  TomlSection lnk(root, "link", src);
   lnk.real("status_rate_hz", c.link.status_rate_hz, 1.0, 1000.0);
   lnk.real("heartbeat_period_s", c.link.heartbeat_period_s, 0.001, 10.0);
   lnk.boolean("raw_samples", c.link.raw_samples);
   lnk.path("key_file", c.link.key_file);
   lnk.reject_unknown();
 
-  Section lim(root, "limits", src);
+  TomlSection lim(root, "limits", src);
   lim.real("max_amplitude_m", c.limits.max_amplitude_m, 0.0, 1.0, true);
   lim.real("max_speed_mps", c.limits.max_speed_mps, 0.0, 20.0, true);
   lim.real("max_accel_mps2", c.limits.max_accel_mps2, 0.0, 1e4, true);
@@ -206,15 +136,7 @@ void validate_config(const RigConfig& c) {
 }
 
 RigConfig parse_config(std::string_view toml_text, std::string_view source) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << source << ":" << e.source().begin.line << ":" << e.source().begin.column
-       << ": TOML syntax error: " << e.description();
-    throw ConfigError(os.str());
-  }
+  const toml::table root = parse_toml(toml_text, source);
   RigConfig cfg;
   read_all(root, source, cfg);
   try {
@@ -226,13 +148,7 @@ RigConfig parse_config(std::string_view toml_text, std::string_view source) {
 }
 
 RigConfig load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw ConfigError("cannot open config file '" + path +
-                      "' (give an existing TOML file, e.g. firmware/config/rig.toml)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  RigConfig cfg = parse_config(ss.str(), path);
+  RigConfig cfg = parse_config(read_config_file(path, "firmware/config/rig.toml"), path);
   // A relative key file is next to the config (e.g. /etc/heave/rig.key), not wherever the rig starts.
   if (!cfg.link.key_file.empty() && cfg.link.key_file.front() != '/') {
     const std::size_t slash = path.rfind('/');

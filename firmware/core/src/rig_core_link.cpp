@@ -37,9 +37,7 @@ PolicyDecision RigCore::submit_policy(const heave::policy_t& msg) {
                         " values; exactly 5 are required");
   heave::Waveform w;
   if (shape_ok) {
-    heave::Waveform::Params p{};
-    for (std::size_t i = 0; i < p.size(); ++i) p[i] = msg.params[i];
-    w = heave::Waveform(p, msg.period_s, msg.amplitude_m);
+    w = heave::Waveform(heave::Waveform::to_params(msg.params), msg.period_s, msg.amplitude_m);  // size checked above
     for (const heave::Violation& v : w.validate(m.cfg.limits)) d.reasons.push_back(v.message);
     const double ticks = msg.period_s / m.cfg.control.tick_period_s;
     if (std::isfinite(ticks) && std::abs(ticks - std::round(ticks)) > 1e-6 * std::max(1.0, ticks))

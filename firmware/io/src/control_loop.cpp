@@ -16,15 +16,13 @@
 
 #include "heave/rig/rig_core.hpp"
 #include "heave/rig/io/wakeup.hpp"
+#include "heave/common/error.hpp"
+#include "heave/common/clock.hpp"
 
 namespace heave::rig::io {
 namespace {
 
-std::int64_t mono_ns() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
-}
+using heave::clock::mono_ns;
 
 timespec to_timespec(std::int64_t ns) noexcept {
   return timespec{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
@@ -104,7 +102,7 @@ std::string ControlLoop::setup_realtime() {
     sched_param sp{};
     sp.sched_priority = opt_.rt_priority;
     if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0)
-      throw std::runtime_error("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) +
+      throw heave::Error("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) +
                                " refused: " + std::strerror(rc) +
                                " (needs CAP_SYS_NICE or an rtprio limit: ulimit -r " +
                                std::to_string(opt_.rt_priority) + "); drop --rt-priority to run without it");
@@ -114,7 +112,7 @@ std::string ControlLoop::setup_realtime() {
     CPU_ZERO(&set);
     CPU_SET(static_cast<unsigned>(opt_.cpu), &set);
     if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0)
-      throw std::runtime_error("pinning the loop to CPU " + std::to_string(opt_.cpu) +
+      throw heave::Error("pinning the loop to CPU " + std::to_string(opt_.cpu) +
                                " failed: " + std::strerror(rc) + " (is that CPU online and allowed?)");
   }
   return warnings;

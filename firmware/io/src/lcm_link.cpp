@@ -16,18 +16,14 @@
 
 #include "heave/rig/rig_core.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/error.hpp"
+#include "heave/common/clock.hpp"
 
 namespace heave::rig::io {
 namespace {
 
-std::int64_t mono_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-std::int64_t wall_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+using heave::clock::mono_us;
+using heave::clock::wall_us;
 
 std::int64_t be64(const unsigned char* p) {
   std::uint64_t v = 0;
@@ -45,7 +41,7 @@ std::string hex(std::int64_t v) {
 }
 
 // Size and fingerprint checks common to both messages.
-std::string check_envelope(const unsigned char* p, std::size_t size, std::size_t max_bytes, std::size_t min_size,
+Rejection check_envelope(const unsigned char* p, std::size_t size, std::size_t max_bytes, std::size_t min_size,
                            std::int64_t want_hash, const char* type) {
   const std::string t = type;
   if (size > max_bytes)
@@ -58,35 +54,35 @@ std::string check_envelope(const unsigned char* p, std::size_t size, std::size_t
   if (size < min_size)
     return t + ": message of " + std::to_string(size) + " bytes is shorter than the smallest valid one (" +
            std::to_string(min_size) + " bytes)";
-  return "";
+  return std::nullopt;
 }
 
 // Checks a variable array's count field before lcm decode resizes a vector with it.
-std::string check_count(std::int32_t count, std::size_t room, std::size_t elem, const char* field, const char* type) {
+Rejection check_count(std::int32_t count, std::size_t room, std::size_t elem, const char* field, const char* type) {
   if (count < 0 || static_cast<std::size_t>(count) * elem > room)
     return std::string(type) + ": " + field + " = " + std::to_string(count) + " does not fit the " +
            std::to_string(room) + " bytes that follow";
-  return "";
+  return std::nullopt;
 }
 
 }  // namespace
 
-std::string check_policy_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
+Rejection check_policy_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
   constexpr std::size_t kFixed = 8 + 5 * 8 + 4;  // hash, utime..amplitude_m, num_params
-  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::policy_t::getHash(), "policy_t"); !e.empty())
+  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::policy_t::getHash(), "policy_t"); e)
     return e;
   const std::int32_t n = be32(p + 48);
-  if (auto e = check_count(n, size - kFixed - 4, 8, "num_params", "policy_t"); !e.empty()) return e;
+  if (auto e = check_count(n, size - kFixed - 4, 8, "num_params", "policy_t"); e) return e;
   const std::size_t tag_at = kFixed + 8 * static_cast<std::size_t>(n);
-  if (auto e = check_count(be32(p + tag_at), size - tag_at - 4, 1, "tag_length", "policy_t"); !e.empty()) return e;
-  return "";
+  if (auto e = check_count(be32(p + tag_at), size - tag_at - 4, 1, "tag_length", "policy_t"); e) return e;
+  return std::nullopt;
 }
 
-std::string check_command_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
+Rejection check_command_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
   constexpr std::size_t kFixed = 8 + 3 * 8 + 1;  // hash, utime, run_id, seq, command
-  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::command_t::getHash(), "command_t"); !e.empty())
+  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::command_t::getHash(), "command_t"); e)
     return e;
   return check_count(be32(p + kFixed), size - kFixed - 4, 1, "tag_length", "command_t");
 }
@@ -95,13 +91,13 @@ namespace {
 
 // Decodes after the checks above; a body that still fails (or leaves trailing bytes) is named.
 template <class Msg>
-std::string decode_checked(Msg& msg, const void* data, std::size_t size, const char* type) {
+Rejection decode_checked(Msg& msg, const void* data, std::size_t size, const char* type) {
   const int n = msg.decode(data, 0, static_cast<int>(size));  // size <= max_message_bytes here
   if (n < 0) return std::string(type) + ": body truncated or malformed (" + std::to_string(size) + " bytes)";
   if (static_cast<std::size_t>(n) != size)
     return std::string(type) + ": " + std::to_string(size - static_cast<std::size_t>(n)) +
            " trailing bytes after a " + std::to_string(n) + "-byte message";
-  return "";
+  return std::nullopt;
 }
 
 }  // namespace
@@ -118,7 +114,7 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
   opt_.replay_guard = ReplayGuard();
   lcm_ = std::make_unique<lcm::LCM>(opt_.url);
   if (!lcm_->good())
-    throw std::runtime_error("LCM link: cannot open LCM at \"" + opt_.url +
+    throw heave::Error("LCM link: cannot open LCM at \"" + opt_.url +
                              "\" (is the URL well formed, e.g. " + kDefaultLcmUrl +
                              ", and does a multicast route exist: ip route add 224.0.0.0/4 dev lo?)");
   heave::lcm_subscribe<&LcmLink::on_policy>(*lcm_, opt_.policy_channel, this);
@@ -189,29 +185,29 @@ void LcmLink::reject(const std::string& reason, RejectedBy by) {
   if (by == RejectedBy::Decoding) ++counters_.malformed;
 }
 
-std::string LcmLink::authenticate(const heave::policy_t& msg) {
-  if (!opt_.key) return "";
-  std::string why = heave::auth::check_tag(msg, *opt_.key);
+Rejection LcmLink::authenticate(const heave::policy_t& msg) {
+  if (!opt_.key) return std::nullopt;
+  Rejection why = heave::auth::check_tag(msg, *opt_.key);
   std::lock_guard lock(mutex_);
-  if (!why.empty()) {
+  if (why) {
     ++counters_.unauthenticated;
     return why;
   }
   why = guard_.check_policy(msg.run_id, msg.seq);
-  if (!why.empty()) ++counters_.replayed;
+  if (why) ++counters_.replayed;
   return why;
 }
 
-std::string LcmLink::authenticate(const heave::command_t& msg) {
-  if (!opt_.key) return "";
-  std::string why = heave::auth::check_tag(msg, *opt_.key);
+Rejection LcmLink::authenticate(const heave::command_t& msg) {
+  if (!opt_.key) return std::nullopt;
+  Rejection why = heave::auth::check_tag(msg, *opt_.key);
   std::lock_guard lock(mutex_);
-  if (!why.empty()) {
+  if (why) {
     ++counters_.unauthenticated;
     return why;
   }
   why = guard_.check_command(msg.seq);
-  if (!why.empty()) ++counters_.replayed;
+  if (why) ++counters_.replayed;
   return why;
 }
 
@@ -249,11 +245,11 @@ void LcmLink::note_accepted(bool guard_saved) {
 LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
   { std::lock_guard lock(mutex_); ++counters_.policies_received; }
   heave::policy_t msg;
-  std::string why = check_policy_bytes(data, size, opt_.max_message_bytes);
-  if (why.empty()) why = decode_checked(msg, data, size, "policy_t");
-  if (!why.empty()) return refuse("HEAVE_POLICY rejected: " + why, RejectedBy::Decoding, true);
-  if (auto bad = authenticate(msg); !bad.empty())
-    return refuse("HEAVE_POLICY seq " + std::to_string(msg.seq) + " rejected: " + bad, RejectedBy::Authentication,
+  Rejection why = check_policy_bytes(data, size, opt_.max_message_bytes);
+  if (!why) why = decode_checked(msg, data, size, "policy_t");
+  if (why) return refuse("HEAVE_POLICY rejected: " + *why, RejectedBy::Decoding, true);
+  if (auto bad = authenticate(msg))
+    return refuse("HEAVE_POLICY seq " + std::to_string(msg.seq) + " rejected: " + *bad, RejectedBy::Authentication,
                   true);
   const PolicyDecision d = core_.submit_policy(msg);
   if (!d.accepted) return refuse("policy seq " + std::to_string(msg.seq) + " " + d.summary(), RejectedBy::Core, true);
@@ -264,11 +260,11 @@ LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
 LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
   { std::lock_guard lock(mutex_); ++counters_.commands_received; }
   heave::command_t msg;
-  std::string why = check_command_bytes(data, size, opt_.max_message_bytes);
-  if (why.empty()) why = decode_checked(msg, data, size, "command_t");
-  if (!why.empty()) return refuse("HEAVE_COMMAND rejected: " + why, RejectedBy::Decoding, false);
-  if (auto bad = authenticate(msg); !bad.empty())
-    return refuse("HEAVE_COMMAND seq " + std::to_string(msg.seq) + " rejected: " + bad, RejectedBy::Authentication,
+  Rejection why = check_command_bytes(data, size, opt_.max_message_bytes);
+  if (!why) why = decode_checked(msg, data, size, "command_t");
+  if (why) return refuse("HEAVE_COMMAND rejected: " + *why, RejectedBy::Decoding, false);
+  if (auto bad = authenticate(msg))
+    return refuse("HEAVE_COMMAND seq " + std::to_string(msg.seq) + " rejected: " + *bad, RejectedBy::Authentication,
                   false);
   const CommandDecision d = core_.submit_command(msg);
   if (!d.accepted) return refuse("command seq " + std::to_string(msg.seq) + " rejected: " + d.reason, RejectedBy::Core, false);

@@ -93,17 +93,17 @@ ReplayGuard::ReplayGuard(std::string state_file) : file_(std::move(state_file)) 
   run_ = run;
 }
 
-std::string ReplayGuard::check_policy(std::int64_t run_id, std::int64_t seq) const {
+Rejection ReplayGuard::check_policy(std::int64_t run_id, std::int64_t seq) const {
   if (has_run_ && run_id != run_)
     return "run " + std::to_string(run_id) + " is not the run " + std::to_string(run_) +
            " of the last accepted CENTER/START (tag valid; a recorded policy of another run?)";
-  if (!has_policy_ || run_id != policy_run_ || seq > policy_seq_) return "";
+  if (!has_policy_ || run_id != policy_run_ || seq > policy_seq_) return std::nullopt;
   return "replayed: seq " + std::to_string(seq) + " of run " + std::to_string(run_id) +
          " is not above the last accepted seq " + std::to_string(policy_seq_) + " (tag valid)";
 }
 
-std::string ReplayGuard::check_command(std::int64_t seq) const {
-  if (!has_command_ || seq > command_seq_) return "";
+Rejection ReplayGuard::check_command(std::int64_t seq) const {
+  if (!has_command_ || seq > command_seq_) return std::nullopt;
   return "replayed: command seq " + std::to_string(seq) + " is not above the last accepted seq " +
          std::to_string(command_seq_) + " (tag valid)";
 }

@@ -1,6 +1,8 @@
 // One benchmark run: an algorithm, a task, a seed, a flap budget (bench_learn.hpp).
 #include "heave/bench/learn.hpp"
 
+#include "heave/common/error.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -190,7 +192,7 @@ void run_nlopt(const RunSpec& r, FlapTask& task, TraceRecorder& trace) {
 // CMA-ES: /usr/bin/python3 cmaes_driver.py ... -- heave evaluate ... --trace FILE; the driver is
 // the real python3-cmaes library; the trace is written by `heave evaluate` from the means the
 // driver reports after each generation.
-std::string run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
+void run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
   char sigma0[32], opt[40];
   std::snprintf(sigma0, sizeof sigma0, "%.6g", kCmaesSigma * r.hyper.perturb_scale());
   std::snprintf(opt, sizeof opt, "%.17g", optimum);
@@ -210,11 +212,11 @@ std::string run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return "cannot start /usr/bin/python3 (install python3-cmaes: scripts/setup.sh)";
+  if (rc != 0) throw heave::Error("cannot start /usr/bin/python3 (install python3-cmaes: scripts/setup.sh)");
   int status = 0;
   waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return "the CMA-ES driver failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    throw heave::Error("the CMA-ES driver failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   std::ifstream in(trace);
   std::string line;
   std::getline(in, line);  // header
@@ -223,10 +225,9 @@ std::string run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
     double frac = 0.0;
     if (std::sscanf(line.c_str(), "%ld,%lf", &f, &frac) == 2) out.trace.push_back({f, frac});
   }
-  if (out.trace.empty()) return "the CMA-ES run left no trace in " + trace;
+  if (out.trace.empty()) throw heave::Error("the CMA-ES run left no trace in " + trace);
   out.flaps = out.trace.back().flaps;
   std::remove(trace.c_str());
-  return {};
 }
 
 }  // namespace
@@ -237,7 +238,7 @@ RunResult run_one(const RunSpec& r) {
   const double optimum = noise_free_optimum(r.task);
   try {
     if (r.algo == Algo::Cmaes) {
-      out.error = run_cmaes(r, optimum, out);
+      run_cmaes(r, optimum, out);
     } else {
       FlapTask task(r.task, r.seed);
       TraceRecorder trace(task, r.eval_every, optimum);

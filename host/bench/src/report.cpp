@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <stdexcept>
+#include "heave/common/error.hpp"
 
 namespace heave::bench {
 
@@ -53,7 +54,7 @@ Summary summarise(const std::vector<const RunRecord*>& runs) {
 
 void write_runs_csv(const fs::path& path, const std::vector<RunRecord>& runs) {
   std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!out) throw heave::Error("cannot write " + path.string());
   out << "algorithm,task,seed,hyper,flaps,fraction\n";
   for (const RunRecord& r : runs)
     for (const auto& p : r.result.trace)
@@ -84,7 +85,7 @@ std::string gp_quote(const fs::path& p) {
 void write_summary(const fs::path& csv, const fs::path& md, const std::vector<Summary>& rows,
                    const std::map<TaskKind, double>& optima, long budget) {
   std::ofstream c(csv), m(md);
-  if (!c || !m) throw std::runtime_error("cannot write " + csv.string() + " / " + md.string());
+  if (!c || !m) throw heave::Error("cannot write " + csv.string() + " / " + md.string());
   c << "algorithm,task,runs,reached90,median90,q25_90,q75_90,reached95,median95,q25_95,q75_95,ert95,final_median,"
        "final_q25,final_q75,auc\n";
   TaskKind current = rows.empty() ? TaskKind::Rigid : rows.front().task;
@@ -173,7 +174,7 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
   };
   const std::string cmd = "gnuplot " + sh(dir / "curves.gp") + " > " + sh(dir / "gnuplot.log") + " 2>&1";
   if (std::system(cmd.c_str()) != 0)
-    throw std::runtime_error("gnuplot failed (see " + (dir / "gnuplot.log").string() +
+    throw heave::Error("gnuplot failed (see " + (dir / "gnuplot.log").string() +
                              "; install gnuplot-nox: scripts/setup.sh)");
   return pngs;
 }

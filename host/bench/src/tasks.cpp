@@ -12,6 +12,7 @@
 #include "heave/common/waveform.hpp"
 #include "heave/bench/yardsticks.hpp"
 #include "heave/common/rig_spec.hpp"
+#include "heave/common/splitmix64.hpp"
 
 namespace heave::bench {
 
@@ -40,9 +41,7 @@ sim::Wing wing_of(TaskKind kind) {
 }
 
 Waveform waveform_of(const TaskSpec& s, const Eigen::VectorXd& x) {
-  Waveform::Params p{};
-  for (std::size_t i = 0; i < p.size(); ++i) p[i] = x[static_cast<Eigen::Index>(i)];
-  return Waveform(p, s.period_s, s.amplitude_m);
+  return Waveform(Waveform::to_params({x.data(), static_cast<std::size_t>(x.size())}), s.period_s, s.amplitude_m);
 }
 
 bool rig_accepts(const Waveform& w) { return w.well_formed() && w.validate(WaveformLimits{}).empty(); }
@@ -81,12 +80,7 @@ double bowl_reward(const TaskSpec& s, const Eigen::VectorXd& x) {
 }
 
 double next_gaussian(std::uint64_t& state) {
-  auto next = [&state] {  // splitmix64 → uniform in (0, 1)
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return (static_cast<double>((z ^ (z >> 31)) >> 11) + 0.5) * 0x1.0p-53;
-  };
+  auto next = [&state] { return open_unit_interval(splitmix64(state)); };
   const double u1 = next(), u2 = next();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }

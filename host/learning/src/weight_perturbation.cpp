@@ -72,6 +72,12 @@ SamplerKind parse_sampler_kind(const std::string& text) {
   throw std::invalid_argument("unknown sampler '" + text + "' (expected gaussian, shell, reshaped or reshaped-shell)");
 }
 
+SamplerKind sampler_kind(const std::string& base, bool reshape) {
+  if (base == to_string(SamplerKind::Gaussian)) return reshape ? SamplerKind::ReshapedGaussian : SamplerKind::Gaussian;
+  if (base == to_string(SamplerKind::Shell)) return reshape ? SamplerKind::ReshapedShell : SamplerKind::Shell;
+  throw std::invalid_argument("unknown sampler '" + base + "' (expected gaussian or shell; reshape = true reshapes either)");
+}
+
 std::unique_ptr<Sampler> make_sampler(SamplerKind kind, std::size_t n, double sigma, double floor_fraction,
                                       std::size_t max_dims) {
   switch (kind) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "heave/learning/weight_perturbation.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::learning {
 namespace {
@@ -177,14 +178,14 @@ void WeightPerturbation::save_file(const std::filesystem::path& path) const {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << save();
     out.flush();
-    if (!out) throw std::runtime_error("WeightPerturbation::save_file: cannot write " + tmp.string());
+    if (!out) throw heave::Error("WeightPerturbation::save_file: cannot write " + tmp.string());
   }
   std::filesystem::rename(tmp, path);  // atomic on POSIX: readers see the old or the new file
 }
 
 WeightPerturbation WeightPerturbation::restore_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("WeightPerturbation::restore_file: cannot open " + path.string());
+  if (!in) throw heave::Error("WeightPerturbation::restore_file: cannot open " + path.string());
   std::ostringstream ss;
   ss << in.rdbuf();
   return restore(ss.str());

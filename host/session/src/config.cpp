@@ -4,95 +4,37 @@
 #include <sstream>
 #include <vector>
 
-#include <toml++/toml.h>
-
 #include "heave/session/config.hpp"
+
+#include "heave/config/toml_section.hpp"
 #include "heave/learning/weight_perturbation.hpp"
 
 namespace heave::session {
+
+using config::TomlSection;
+using config::parse_toml;
+using config::read_config_file;
 namespace {
 
 [[noreturn]] void fail(std::string_view source, const std::string& key, const std::string& what) {
   throw ConfigError(std::string(source) + ": " + key + ": " + what);
 }
 
-template <typename T>
-void read(const toml::table& t, std::string_view source, const std::string& section, const char* key,
-          T& out) {
-  const toml::node* n = t.get(key);
-  if (!n) return;
-  const std::string name = section + "." + key;
-  if constexpr (std::is_same_v<T, bool>) {
-    if (!n->is_boolean()) fail(source, name, "expected true or false");
-    out = *n->value<bool>();
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    if (!n->is_string()) fail(source, name, "expected a string");
-    out = *n->value<std::string>();
-  } else if constexpr (std::is_floating_point_v<T>) {
-    if (!n->is_number()) fail(source, name, "expected a number");
-    out = *n->value<double>();
-  } else {
-    if (!n->is_integer()) fail(source, name, "expected an integer");
-    out = static_cast<T>(*n->value<std::int64_t>());
-  }
-}
-
-const toml::table* section(const toml::table& root, std::string_view source, const char* name) {
-  const toml::node* n = root.get(name);
-  if (!n) return nullptr;
-  if (!n->is_table()) fail(source, name, "expected a [" + std::string(name) + "] table");
-  return n->as_table();
-}
-
-void check_keys(const toml::table& t, std::string_view source, const std::string& where,
-                const std::vector<std::string_view>& known) {
-  for (const auto& [k, v] : t) {
-    bool ok = false;
-    for (auto s : known) ok = ok || k.str() == s;
-    if (!ok) {
-      std::string list;
-      for (auto s : known) list += (list.empty() ? "" : ", ") + std::string(s);
-      fail(source, where.empty() ? std::string(k.str()) : where + "." + std::string(k.str()),
-           "unknown key (known here: " + list + ")");
-    }
-  }
-}
-
-// Reads a section's keys and remembers each name, so done() can reject the unknown ones: every key
-// is named once, where it is read.
-class SectionReader {
- public:
-  SectionReader(const toml::table& t, std::string_view src, std::string name) : t_(t), src_(src), name_(std::move(name)) {}
-  template <typename T>
-  SectionReader& operator()(std::string_view key, T& out) {
-    known_.push_back(key);
-    read(t_, src_, name_, std::string(key).c_str(), out);
-    return *this;
-  }
-  SectionReader& also(std::string_view key) {  // a key the caller reads itself
-    known_.push_back(key);
-    return *this;
-  }
-  void done() const { check_keys(t_, src_, name_, known_); }
-
- private:
-  const toml::table& t_;
-  std::string_view src_;
-  std::string name_;
-  std::vector<std::string_view> known_;
-};
-
-void read_policy(const toml::table& t, std::string_view src, PolicyConfig& p) {
-  SectionReader(t, src, "policy")("period_s", p.period_s)("amplitude_m", p.amplitude_m)(
-      "max_amplitude_m", p.limits.max_amplitude_m)("max_speed_mps", p.limits.max_speed_mps)(
-      "max_accel_mps2", p.limits.max_accel_mps2)
+void read_policy(TomlSection&& sec, std::string_view src, PolicyConfig& p) {
+  if (!sec.present()) return;
+  const toml::table& t = *sec.table();
+  sec.real("period_s", p.period_s)
+      .real("amplitude_m", p.amplitude_m)
+      .real("max_amplitude_m", p.limits.max_amplitude_m)
+      .real("max_speed_mps", p.limits.max_speed_mps)
+      .real("max_accel_mps2", p.limits.max_accel_mps2)
       .also("start")
       .also("params")
-      .done();
+      .reject_unknown();
   if (t.contains("start") && t.contains("params"))
     fail(src, "policy", "give either start = \"sine|square|triangle\" or params = [5 numbers], not both");
   if (t.contains("start")) {
-    read(t, src, "policy", "start", p.start_name);
+    sec.string("start", p.start_name);
     const auto preset = parse_preset(p.start_name);
     if (!preset) fail(src, "policy.start", "'" + p.start_name + "' is not a preset (expected sine, square or triangle)");
     p.start = Waveform::preset_params(*preset);
@@ -110,11 +52,13 @@ void read_policy(const toml::table& t, std::string_view src, PolicyConfig& p) {
   }
 }
 
-void read_trial(const toml::table& t, std::string_view src, TrialConfig& c) {
+void read_trial(TomlSection&& sec, std::string_view src, TrialConfig& c) {
   std::string mode;
-  SectionReader(t, src, "trial")("flaps_per_trial", c.flaps_per_trial)("settle_flaps", c.settle_flaps)(
-      "transient_weight", c.transient_weight)("transient", mode)
-      .done();
+  sec.integer("flaps_per_trial", c.flaps_per_trial)
+      .integer("settle_flaps", c.settle_flaps)
+      .real("transient_weight", c.transient_weight)
+      .string("transient", mode)
+      .reject_unknown();
   if (mode.empty()) return;
   if (mode == "use") c.transient = TransientMode::Use;
   else if (mode == "downweight") c.transient = TransientMode::DownWeight;
@@ -139,39 +83,48 @@ int LearnConfig::flaps_per_candidate() const {
 }
 
 LearnConfig parse_config(std::string_view text, std::string_view src) {
-  toml::table root;
-  try {
-    root = toml::parse(text, src);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << src << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    throw ConfigError(os.str());
-  }
+  const toml::table root = parse_toml(text, src);
   LearnConfig c;
-  check_keys(root, src, "", {"run_id", "policy", "trial", "learner", "stop", "link"});
-  read(root, src, "", "run_id", c.run_id);
-  if (auto* t = section(root, src, "policy")) read_policy(*t, src, c.policy);
-  if (auto* t = section(root, src, "trial")) read_trial(*t, src, c.trial);
-  if (auto* t = section(root, src, "learner")) {
-    auto& l = c.learner;
-    SectionReader(*t, src, "learner")("sampler", l.sampler)("reshape", l.reshape)("sigma", l.sigma)(
-        "learning_rate", l.learning_rate)("baseline", l.baseline)("baseline_decay", l.baseline_decay)(
-        "knot_bound", l.knot_bound)("seed", l.seed)
-        .done();
-  }
-  if (auto* t = section(root, src, "stop")) {
-    SectionReader(*t, src, "stop")("max_flaps", c.stop.max_flaps)("convergence_window", c.stop.convergence_window)(
-        "convergence_tol", c.stop.convergence_tol)
-        .done();
-  }
-  if (auto* t = section(root, src, "link")) {
-    auto& k = c.link;
-    SectionReader(*t, src, "link")("lcm_url", k.lcm_url)("policy_channel", k.policy_channel)(
-        "command_channel", k.command_channel)("trial_channel", k.trial_channel)("status_channel", k.status_channel)(
-        "heartbeat_s", k.heartbeat_s)("rig_timeout_s", k.rig_timeout_s)("trial_timeout_s", k.trial_timeout_s)(
-        "center_timeout_s", k.center_timeout_s)("max_fault_clears", k.max_fault_clears)("key_file", k.key_file)
-        .done();
-  }
+  TomlSection(root, "", src)
+      .integer("run_id", c.run_id)
+      .also("policy")
+      .also("trial")
+      .also("learner")
+      .also("stop")
+      .also("link")
+      .reject_unknown();
+  read_policy(TomlSection(root, "policy", src), src, c.policy);
+  read_trial(TomlSection(root, "trial", src), src, c.trial);
+  auto& l = c.learner;
+  TomlSection(root, "learner", src)
+      .string("sampler", l.sampler)
+      .boolean("reshape", l.reshape)
+      .real("sigma", l.sigma)
+      .real("learning_rate", l.learning_rate)
+      .string("baseline", l.baseline)
+      .real("baseline_decay", l.baseline_decay)
+      .real("knot_bound", l.knot_bound)
+      .integer("seed", l.seed)
+      .reject_unknown();
+  TomlSection(root, "stop", src)
+      .integer("max_flaps", c.stop.max_flaps)
+      .integer("convergence_window", c.stop.convergence_window)
+      .real("convergence_tol", c.stop.convergence_tol)
+      .reject_unknown();
+  auto& k = c.link;
+  TomlSection(root, "link", src)
+      .string("lcm_url", k.lcm_url)
+      .string("policy_channel", k.policy_channel)
+      .string("command_channel", k.command_channel)
+      .string("trial_channel", k.trial_channel)
+      .string("status_channel", k.status_channel)
+      .real("heartbeat_s", k.heartbeat_s)
+      .real("rig_timeout_s", k.rig_timeout_s)
+      .real("trial_timeout_s", k.trial_timeout_s)
+      .real("center_timeout_s", k.center_timeout_s)
+      .integer("max_fault_clears", k.max_fault_clears)
+      .string("key_file", k.key_file)
+      .reject_unknown();
   try {
     validate(c);
   } catch (const ConfigError& e) {
@@ -181,11 +134,7 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
 }
 
 LearnConfig load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the config file (give an existing TOML file, e.g. host/config/learn.toml)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path);
+  return parse_config(read_config_file(path, "host/config/learn.toml"), path);
 }
 
 void validate(const LearnConfig& c) {

@@ -5,13 +5,13 @@
 #include <stdexcept>
 
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/error.hpp"
+#include "heave/common/clock.hpp"
 
 namespace heave::session {
 namespace {
 
-double mono_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using heave::clock::mono_s;
 
 class Handlers {
  public:
@@ -51,7 +51,7 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
                           const std::atomic<bool>& interrupted) {
   lcm::LCM lcm(url);
   if (!lcm.good())
-    throw std::runtime_error("cannot open LCM at '" + url +
+    throw heave::Error("cannot open LCM at '" + url +
                              "' (expected e.g. udpm://239.255.76.67:7667?ttl=0; a udpm URL needs a multicast route)");
   std::optional<heave::auth::Key> key;
   if (!link.key_file.empty()) key = heave::auth::load_key_file(link.key_file);  // refuses a readable-by-others file
@@ -69,7 +69,7 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
       stop_noted = true;
     }
     const int rc = lcm.handleTimeout(20);
-    if (rc < 0) throw std::runtime_error("LCM at '" + url + "' failed while receiving");
+    if (rc < 0) throw heave::Error("LCM at '" + url + "' failed while receiving");
     session->poll(mono_s());
   }
   result.ok = session->phase() == Session::Phase::Done;

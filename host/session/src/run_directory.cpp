@@ -1,5 +1,6 @@
 // The run directory: config as run, append-only LCM event log, CSVs, notes and atomic checkpoints.
 #include "heave/session/run_directory.hpp"
+#include "heave/common/clock.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -67,10 +68,7 @@ bool decode_into(const lcm::LogEvent& e, Msg& out) {
 
 }  // namespace
 
-std::int64_t now_utime() {
-  using namespace std::chrono;
-  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
-}
+std::int64_t now_utime() { return heave::clock::wall_us(); }
 
 const char* RunDirectory::flaps_csv_header() {
   return "flap,utime_us,run_id,rig_trial_index,policy_seq,reward,distance_m,work_J,tracking_rms_m,"

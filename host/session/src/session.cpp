@@ -2,6 +2,8 @@
 // and resume) lives in session_state.cpp.
 #include "heave/session/session.hpp"
 
+#include "heave/common/messages.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -64,10 +66,7 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
   wc.baseline_decay = c.learner.baseline_decay;
   wc.baseline = heave::learning::parse_baseline_mode(c.learner.baseline);  // checked by validate()
   wc.seed = c.learner.seed;
-  const bool shell = c.learner.sampler == "shell";
-  using heave::learning::SamplerKind;
-  wc.sampler = shell ? (c.learner.reshape ? SamplerKind::ReshapedShell : SamplerKind::Shell)
-                     : (c.learner.reshape ? SamplerKind::ReshapedGaussian : SamplerKind::Gaussian);
+  wc.sampler = heave::learning::sampler_kind(c.learner.sampler, c.learner.reshape);  // checked by validate()
   wc.lower = Eigen::VectorXd::Constant(w0.size(), -c.learner.knot_bound);
   wc.upper = Eigen::VectorXd::Constant(w0.size(), c.learner.knot_bound);
   return wc;
@@ -85,9 +84,9 @@ Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, Ses
 Session::~Session() = default;
 
 Waveform Session::mean_waveform() const {
-  Waveform::Params p{};
-  for (std::size_t i = 0; i < p.size(); ++i) p[i] = learner_->mean()[static_cast<Eigen::Index>(i)];
-  return Waveform(p, config_.policy.period_s, config_.policy.amplitude_m);
+  const Eigen::VectorXd& mean = learner_->mean();
+  return Waveform(Waveform::to_params({mean.data(), static_cast<std::size_t>(mean.size())}), config_.policy.period_s,
+                  config_.policy.amplitude_m);
 }
 
 void Session::note(const std::string& text) {
@@ -105,12 +104,7 @@ void Session::set_phase(Phase p, const std::string& why) {
 }
 
 void Session::command(std::int8_t cmd, double now_s) {
-  command_t m{};
-  m.utime = now_utime();
-  m.run_id = run_id_;
-  m.seq = command_seq_++;
-  m.command = cmd;
-  m.tag_length = 0;
+  const command_t m = make_command(run_id_, command_seq_++, cmd, now_utime());
   if (dir_ && cmd != command_t::HEARTBEAT) dir_->log_command(m);
   rig_.send_command(m);
   last_heartbeat_s_ = now_s;
@@ -123,8 +117,7 @@ std::int64_t Session::new_candidate() {
   // (the same as the rig never having run it; an antithetic pair starts again).
   for (int tries = 0;; ++tries) {
     c.ask = learner_->ask();
-    Waveform::Params p{};
-    for (std::size_t i = 0; i < p.size(); ++i) p[i] = c.ask.policy[static_cast<Eigen::Index>(i)];
+    const Waveform::Params p = Waveform::to_params({c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())});
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
     ++host_rejected_;
@@ -139,15 +132,8 @@ std::int64_t Session::new_candidate() {
 
 void Session::send_candidate(std::int64_t seq, double now_s) {
   Candidate& c = candidates_.at(seq);
-  policy_t m{};
-  m.utime = now_utime();
-  m.run_id = run_id_;
-  m.seq = seq;
-  m.period_s = config_.policy.period_s;
-  m.amplitude_m = config_.policy.amplitude_m;
-  m.num_params = static_cast<std::int32_t>(c.ask.policy.size());
-  m.params.assign(c.ask.policy.data(), c.ask.policy.data() + c.ask.policy.size());
-  m.tag_length = 0;
+  const policy_t m = make_policy(run_id_, seq, {c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())},
+                                 config_.policy.period_s, config_.policy.amplitude_m, now_utime());
   c.sent = true;
   // The candidate is in a checkpoint before the rig can run it, so resume can always tell it.
   checkpoint();

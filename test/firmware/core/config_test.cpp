@@ -27,6 +27,24 @@ TEST(Config, TheDocumentedExampleLoadsAndMatchesTheDefaults) {
   EXPECT_NO_THROW(validate_config(d)) << "the built-in defaults are consistent";
 }
 
+// The example file spells out every default, and the calibration it carries is the rig of
+// heave/common/rig_spec.hpp (the one heave-sim emulates): one definition, checked here.
+TEST(Config, TheExampleIsTheDefaultsAndCarriesTheRigSpec) {
+  const RigConfig c = load_config(std::string(HEAVE_RIG_CONFIG_DIR) + "/rig.toml");
+  EXPECT_TRUE(c == RigConfig{}) << "firmware/config/rig.toml and RigConfig's defaults differ";
+  EXPECT_EQ(c.control.tick_period_s, rig_spec::kTick_s);
+  EXPECT_EQ(c.centering.stroke_m, rig_spec::kStroke_m);
+  EXPECT_EQ(c.calibration.linear_m_per_count, rig_spec::kLinearEncoderCountM);
+  EXPECT_EQ(c.calibration.rotary_counts_per_rev, rig_spec::kRotaryCountsPerRev);
+  EXPECT_EQ(c.calibration.loadcell_N_per_count, 1.0 / rig_spec::kLoadCellCountsPerN);
+  EXPECT_EQ(c.calibration.loadcell_tare_counts, double(rig_spec::kLoadCellOffsetCounts));
+  EXPECT_EQ(c.calibration.effective_radius_m, rig_spec::kReferenceRadius_m);
+  EXPECT_EQ(c.reward.mass_kg, rig_spec::kRewardMass_kg);
+  EXPECT_LT(c.limits.max_amplitude_m, rig_spec::kYokeRadius_m);
+  EXPECT_LT(c.safety.travel_limit_m, rig_spec::kYokeRadius_m);
+  EXPECT_LT(c.safety.loadcell_limit_N, rig_spec::kLoadCellRange_N);
+}
+
 TEST(Config, ReadsValuesAndKeepsDefaultsForMissingKeys) {
   const RigConfig c = parse_config("[control]\nkp_Nm_per_m = 123.5\n[safety]\nlost_samples_limit = 7\n");
   EXPECT_EQ(c.control.kp_Nm_per_m, 123.5);

@@ -49,37 +49,37 @@ void poke32(std::vector<std::uint8_t>& b, std::size_t at, std::int32_t v) {
 
 TEST(LcmLinkDecode, AValidPolicyAndCommandPass) {
   const auto p = bytes_of(sine_policy(3));
-  EXPECT_EQ(check_policy_bytes(p.data(), p.size(), 4096), "");
+  EXPECT_EQ(check_policy_bytes(p.data(), p.size(), 4096), std::nullopt);
   heave::command_t c{};
   c.command = heave::command_t::CENTER;
   const auto cb = bytes_of(c);
-  EXPECT_EQ(check_command_bytes(cb.data(), cb.size(), 4096), "");
+  EXPECT_EQ(check_command_bytes(cb.data(), cb.size(), 4096), std::nullopt);
 }
 
 TEST(LcmLinkDecode, WrongFingerprintIsNamed) {
   heave::command_t c{};
   const auto cb = bytes_of(c);  // a command sent on the policy channel
-  const std::string why = check_policy_bytes(cb.data(), cb.size(), 4096);
+  const std::string why = check_policy_bytes(cb.data(), cb.size(), 4096).value_or("");
   EXPECT_NE(why.find("fingerprint"), std::string::npos) << why;
   EXPECT_NE(why.find("policy_t"), std::string::npos) << why;
 }
 
 TEST(LcmLinkDecode, OversizedAndShortMessagesAreNamed) {
   std::vector<std::uint8_t> big(5000, 0);
-  EXPECT_NE(check_policy_bytes(big.data(), big.size(), 4096).find("exceeds the limit of 4096"), std::string::npos);
+  EXPECT_NE(check_policy_bytes(big.data(), big.size(), 4096).value_or("").find("exceeds the limit of 4096"), std::string::npos);
   std::vector<std::uint8_t> tiny(7, 0);
-  EXPECT_NE(check_command_bytes(tiny.data(), tiny.size(), 4096).find("too short"), std::string::npos);
+  EXPECT_NE(check_command_bytes(tiny.data(), tiny.size(), 4096).value_or("").find("too short"), std::string::npos);
 }
 
 TEST(LcmLinkDecode, CountFieldsThatDoNotFitAreRejectedBeforeDecoding) {
   auto p = bytes_of(sine_policy(3));
   poke32(p, 48, -1);
-  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).find("num_params = -1"), std::string::npos);
+  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).value_or("").find("num_params = -1"), std::string::npos);
   poke32(p, 48, 0x7fffffff);  // would make lcm's decode resize a vector to 16 GB
-  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).find("num_params"), std::string::npos);
+  EXPECT_NE(check_policy_bytes(p.data(), p.size(), 4096).value_or("").find("num_params"), std::string::npos);
   auto p2 = bytes_of(sine_policy(3));
   poke32(p2, 48 + 4 + 5 * 8, 99);  // tag_length beyond the end
-  EXPECT_NE(check_policy_bytes(p2.data(), p2.size(), 4096).find("tag_length = 99"), std::string::npos);
+  EXPECT_NE(check_policy_bytes(p2.data(), p2.size(), 4096).value_or("").find("tag_length = 99"), std::string::npos);
 }
 
 TEST(LcmLinkDecode, RandomBytesNeverPass) {
@@ -87,8 +87,8 @@ TEST(LcmLinkDecode, RandomBytesNeverPass) {
   for (int i = 0; i < 2000; ++i) {
     std::vector<std::uint8_t> b(static_cast<std::size_t>(rng() % 200));
     for (auto& x : b) x = static_cast<std::uint8_t>(rng());
-    EXPECT_NE(check_policy_bytes(b.data(), b.size(), 4096), "");
-    EXPECT_NE(check_command_bytes(b.data(), b.size(), 4096), "");
+    EXPECT_NE(check_policy_bytes(b.data(), b.size(), 4096), std::nullopt);
+    EXPECT_NE(check_command_bytes(b.data(), b.size(), 4096), std::nullopt);
   }
 }
 

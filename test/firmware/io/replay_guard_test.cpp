@@ -48,19 +48,19 @@ std::string thrown_by(const std::string& path) {
 
 TEST(ReplayGuard, RefusesSeqsNotAboveTheLastAccepted) {
   ReplayGuard g;
-  EXPECT_EQ(g.check_command(1), "");
-  EXPECT_EQ(g.check_policy(7, 1), "");
+  EXPECT_EQ(g.check_command(1), std::nullopt);
+  EXPECT_EQ(g.check_policy(7, 1), std::nullopt);
   EXPECT_TRUE(g.accept_policy(7, 3));  // before any CENTER/START: the first policy names the run
-  EXPECT_EQ(g.check_policy(8, 1), "") << "no run named yet: another run's policy goes on to the core";
+  EXPECT_EQ(g.check_policy(8, 1), std::nullopt) << "no run named yet: another run's policy goes on to the core";
   EXPECT_TRUE(g.accept_command(10, 5, false));  // e.g. a HEARTBEAT of run 5: names no run
   EXPECT_FALSE(g.has_run());
-  EXPECT_NE(g.check_command(10).find("replayed: command seq 10 is not above the last accepted seq 10"), std::string::npos);
-  EXPECT_EQ(g.check_command(11), "");
-  EXPECT_NE(g.check_policy(7, 2).find("replayed: seq 2 of run 7"), std::string::npos);
-  EXPECT_EQ(g.check_policy(7, 4), "");
+  EXPECT_NE(g.check_command(10).value_or("").find("replayed: command seq 10 is not above the last accepted seq 10"), std::string::npos);
+  EXPECT_EQ(g.check_command(11), std::nullopt);
+  EXPECT_NE(g.check_policy(7, 2).value_or("").find("replayed: seq 2 of run 7"), std::string::npos);
+  EXPECT_EQ(g.check_policy(7, 4), std::nullopt);
   EXPECT_TRUE(g.accept_command(11, 7, true));  // CENTER of run 7
-  EXPECT_NE(g.check_policy(8, 1).find("run 8 is not the run 7 of the last accepted CENTER/START"), std::string::npos);
-  EXPECT_EQ(g.check_policy(7, 4), "");
+  EXPECT_NE(g.check_policy(8, 1).value_or("").find("run 8 is not the run 7 of the last accepted CENTER/START"), std::string::npos);
+  EXPECT_EQ(g.check_policy(7, 4), std::nullopt);
 }
 
 TEST(ReplayGuard, StateFileRoundTripsAndAMissingFileIsAFirstStart) {
@@ -81,7 +81,7 @@ TEST(ReplayGuard, StateFileRoundTripsAndAMissingFileIsAFirstStart) {
   EXPECT_EQ(back.policy_seq(), 17);
   EXPECT_TRUE(back.has_run());
   EXPECT_EQ(back.run(), 42);
-  EXPECT_NE(back.check_policy(42, 17), "");
+  EXPECT_NE(back.check_policy(42, 17), std::nullopt);
   EXPECT_EQ(std::distance(fs::directory_iterator(d.path), fs::directory_iterator()), 1)
       << "the temporary file is renamed over the state file, nothing left beside it";
   EXPECT_EQ(fs::status(f).permissions() & (fs::perms::group_all | fs::perms::others_all), fs::perms::none);
@@ -114,7 +114,7 @@ TEST(ReplayGuard, AFailedRewriteKeepsTheGuardInMemoryAndSaysWhy) {
   ReplayGuard g(f);
   EXPECT_FALSE(g.accept_command(5, 7, true));
   EXPECT_NE(g.save_error().find("no-such-dir/guard."), std::string::npos) << g.save_error();
-  EXPECT_NE(g.check_command(5), "") << "the refused write must not open the guard";
+  EXPECT_NE(g.check_command(5), std::nullopt) << "the refused write must not open the guard";
 }
 
 const heave::auth::Key& rig_key() {

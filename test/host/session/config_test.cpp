@@ -83,14 +83,14 @@ TEST(LearnConfig, BadInputNamesTheKeyAndWhatIsRight) {
   EXPECT_NE(error_of("[learner]\nsampler = \"uniform\"").find("gaussian or shell"), std::string::npos);
   EXPECT_NE(error_of("[learner]\nbaseline = \"paired\"").find("learner.baseline"), std::string::npos);
   EXPECT_NE(error_of("[learner]\nbaseline = \"paired\"").find("online, episodic or antithetic"), std::string::npos);
-  EXPECT_NE(error_of("[policy]\nperiod = 1.0").find("policy.period: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("[policy]\nperiod = 1.0").find("policy.period is not a known key"), std::string::npos);
   EXPECT_NE(error_of("[policy]\nperiod = 1.0").find("params"), std::string::npos);  // the known list
-  EXPECT_NE(error_of("[stop]\nmax_flapz = 3").find("unknown key"), std::string::npos);
+  EXPECT_NE(error_of("[stop]\nmax_flapz = 3").find("is not a known key"), std::string::npos);
   EXPECT_NE(error_of("[stop]\nmax_flapz = 3").find("max_flaps"), std::string::npos);
   EXPECT_NE(error_of("[policy]\nparams = [1, 2]").find("exactly 5"), std::string::npos);
   EXPECT_NE(error_of("[policy]\namplitude_m = 0.2").find("start waveform"), std::string::npos);
   EXPECT_NE(error_of("[policy\n").find("t.toml:"), std::string::npos);
-  EXPECT_NE(error_of("[stop]\nmax_flaps = \"many\"").find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of("[stop]\nmax_flaps = \"many\"").find("must be an integer"), std::string::npos);
 }
 
 TEST(LearnConfig, TheConfigAsRunReadsBackTheSame) {

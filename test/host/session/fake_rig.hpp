@@ -130,9 +130,7 @@ class FakeRig final : public RigPort {
   }
   double reward_of(const heave::policy_t& m) const {
     if (constant_reward >= 0.0) return constant_reward;
-    Waveform::Params p{};
-    for (std::size_t i = 0; i < 5; ++i) p[i] = m.params[i];
-    const Waveform w(p, m.period_s, m.amplitude_m);
+    const Waveform w(Waveform::to_params(m.params), m.period_s, m.amplitude_m);
     const Waveform tri = Waveform::from_preset(Preset::Triangle, m.period_s, m.amplitude_m);
     return 1.0 - shape_distance(w, tri);
   }

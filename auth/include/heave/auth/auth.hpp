@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "heave/common/error.hpp"
 
 namespace heave::auth {
 
@@ -22,9 +23,9 @@ inline constexpr std::size_t kMinKeyBytes = 16;  // 128 bits; 32 recommended
 inline constexpr std::size_t kMaxKeyBytes = 64;  // one SHA-256 block
 using Tag = std::array<std::uint8_t, kTagBytes>;
 
-class AuthError : public std::runtime_error {
+class AuthError : public heave::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using heave::Error::Error;
 };
 
 // A secret key. Its bytes are wiped on destruction; it has no stream operator on purpose.
@@ -75,9 +76,9 @@ void sign(Msg& msg, const Key& key) {
   msg.tag_length = static_cast<std::int32_t>(t.size());
 }
 
-// "" when msg carries a valid tag under key; otherwise why not (missing, wrong length, mismatch).
+// Empty when msg carries a valid tag under key; otherwise why not (missing, wrong length, mismatch).
 template <class Msg>
-std::string check_tag(const Msg& msg, const Key& key) {
+heave::Rejection check_tag(const Msg& msg, const Key& key) {
   if (msg.tag_length == 0)
     return "unsigned (tag_length 0): this rig has a key configured and accepts only HMAC-SHA256-signed messages";
   if (msg.tag_length != static_cast<std::int32_t>(kTagBytes) || msg.tag.size() != kTagBytes)
@@ -86,7 +87,7 @@ std::string check_tag(const Msg& msg, const Key& key) {
   const std::vector<std::uint8_t> b = signed_bytes(msg);
   if (!verify_hmac(key, b.data(), b.size(), msg.tag.data(), msg.tag.size()))
     return "tag does not match (signed with another key, or the message was altered)";
-  return "";
+  return std::nullopt;
 }
 
 }  // namespace heave::auth

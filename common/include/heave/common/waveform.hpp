@@ -25,6 +25,7 @@ struct WaveformLimits {
   double max_accel_mps2 = 40.0;        // peak |z-ddot| [m/s^2]
   double min_period_s = 0.25;          // [s]
   double max_period_s = 10.0;          // [s]
+  bool operator==(const WaveformLimits&) const = default;
 };
 
 // One violated limit: which one, the value found and the bound it broke.

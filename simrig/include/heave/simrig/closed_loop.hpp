@@ -20,8 +20,8 @@ struct ClosedLoopStats {
 
 // Centre, then run warmup + flaps periods of `w`; one record per recorded flap. kick_radps: spin
 // given to the wing when the run starts (the symmetric rigid wing needs one; it would have died out
-// during centering if given at t = 0). Throws heave::Error when the rig refuses the waveform,
-// centering fails or the run stops early.
+// during centering if given at t = 0). Throws std::invalid_argument when the rig refuses the
+// waveform, heave::Error when centering fails or the run stops early.
 std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
                                              const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
                                              ClosedLoopStats* stats = nullptr);

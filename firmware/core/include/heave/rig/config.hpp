@@ -4,30 +4,35 @@
 #pragma once
 
 #include <cstdint>
-#include <heave/common/waveform.hpp>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+
+#include "heave/common/error.hpp"
+#include "heave/common/rig_spec.hpp"
+#include "heave/common/waveform.hpp"
 
 namespace heave::rig {
 
 struct CalibrationConfig {
-  double linear_m_per_count = 1.0e-6;         // linear encoder scale [m/count] (protocol: 1 µm)
-  std::int32_t rotary_counts_per_rev = 5000;  // rotary encoder 1250 CPR x4 quadrature [counts/rev]
-  double loadcell_N_per_count = 5.0e-5;       // load-cell gain [N/count]
-  double loadcell_tare_counts = 151237.0;     // initial tare until one is measured [counts]
+  // The defaults are the rig of heave/common/rig_spec.hpp (the one heave-sim emulates).
+  double linear_m_per_count = rig_spec::kLinearEncoderCountM;         // linear encoder scale [m/count]
+  std::int32_t rotary_counts_per_rev = rig_spec::kRotaryCountsPerRev;  // rotary encoder x4 quadrature [counts/rev]
+  double loadcell_N_per_count = 1.0 / rig_spec::kLoadCellCountsPerN;  // load-cell gain [N/count]
+  double loadcell_tare_counts = rig_spec::kLoadCellOffsetCounts;      // initial tare until one is measured [counts]
   std::int32_t tare_samples = 200;            // samples averaged for a tare at rest [-]
   double tare_rest_tolerance_m = 2.0e-4;      // z may move at most this during a tare [m]
-  double effective_radius_m = 0.18;           // x = angle * radius for the reward [m]
+  double effective_radius_m = rig_spec::kReferenceRadius_m;  // x = angle * radius for the reward [m]
+  bool operator==(const CalibrationConfig&) const = default;
 };
 
 struct RewardConfig {
-  double mass_kg = 0.514;    // m of eq. 3.3 [kg] (the rigid wing's mass)
+  double mass_kg = rig_spec::kRewardMass_kg;  // m of eq. 3.3 [kg] (the rigid wing's mass)
   double min_work_J = 1e-6;  // below this a period carries NO_ENERGY [J]
+  bool operator==(const RewardConfig&) const = default;
 };
 
 struct CenteringConfig {
-  double stroke_m = 0.127;               // configured stroke 2R of the scotch yoke [m]
+  double stroke_m = rig_spec::kStroke_m;  // configured stroke 2R of the scotch yoke [m]
   double stroke_tolerance_m = 0.005;     // |span - stroke| above this is a fault [m]
   double speed_mps = 0.05;               // slow turn: crank rate target = speed_mps / (stroke_m / 2) [m/s]
   double torque_Nm = 0.3;                // largest |torque| the slow turn may use [N m]
@@ -38,10 +43,11 @@ struct CenteringConfig {
   double settle_tolerance_m = 0.001;     // |z| below this counts as centred [m]
   double settle_speed_mps = 0.01;        // |z-dot| below this counts as at rest [m/s]
   double settle_time_s = 0.2;            // centred and at rest for this long -> READY [s]
+  bool operator==(const CenteringConfig&) const = default;
 };
 
 struct ControlConfig {
-  double tick_period_s = 0.001;                // control period (1 kHz) [s]
+  double tick_period_s = rig_spec::kTick_s;    // control period (1 kHz) [s]
   double kp_Nm_per_m = 300.0;                  // proportional gain on z error [N m/m]
   double kd_Nms_per_m = 5.0;                   // derivative gain on filtered velocity error [N m s/m]
   double kd_filter_hz = 100.0;                 // low-pass cutoff of the velocity for Kd [Hz]
@@ -50,6 +56,7 @@ struct ControlConfig {
   double torque_limit_Nm = 1.4;                // saturation of the command [N m] (motor shaft)
   double torque_rate_limit_Nm_per_s = 2000.0;  // slew limit of the command [N m/s]
   double ramp_speed_mps = 0.02;                // speed of the reference ramp to centre on stop [m/s]
+  bool operator==(const ControlConfig&) const = default;
 };
 
 struct SafetyConfig {
@@ -62,6 +69,7 @@ struct SafetyConfig {
   double linear_jump_m = 0.005;          // z change between two samples above this -> fault [m]
   double rotary_jump_rad = 0.5;          // angle change between two samples above this -> fault [rad]
   double loadcell_limit_N = 200.0;       // |F_z| above this -> fault [N]
+  bool operator==(const SafetyConfig&) const = default;
 };
 
 struct LinkConfig {
@@ -71,6 +79,7 @@ struct LinkConfig {
   // HMAC-SHA256 key (hex, mode 600): when set only signed, fresh policies/commands pass
   // (docs/hardening.md). Relative to the config file's directory. "" = unsigned accepted.
   std::string key_file;
+  bool operator==(const LinkConfig&) const = default;
 };
 
 struct RigConfig {
@@ -82,12 +91,10 @@ struct RigConfig {
   LinkConfig link;
   // The rig's own limits, the last word on every policy; amplitude below the stroke's half.
   heave::WaveformLimits limits{0.055, 1.0, 40.0, 0.25, 10.0};
+  bool operator==(const RigConfig&) const = default;
 };
 
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = heave::ConfigError;
 
 // Parse and range-check a TOML file / text. Unknown keys are errors too (a typo must not silently
 // leave a default in force). `source` names the file in messages.

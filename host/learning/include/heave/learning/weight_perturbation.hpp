@@ -159,6 +159,9 @@ class WeightPerturbation {
 
 std::string to_string(SamplerKind kind);
 SamplerKind parse_sampler_kind(const std::string& text);  // "gaussian", "shell", "reshaped", "reshaped-shell"
+// The kind a config names by its base distribution ("gaussian" or "shell") and whether it reshapes;
+// throws std::invalid_argument for another base.
+SamplerKind sampler_kind(const std::string& base, bool reshape);
 std::string to_string(BaselineMode mode);
 BaselineMode parse_baseline_mode(const std::string& text);  // "online", "episodic", "antithetic"
 std::unique_ptr<Sampler> make_sampler(SamplerKind kind, std::size_t n, double sigma, double floor_fraction = 0.05,

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "heave/common/waveform.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::session {
 
@@ -76,9 +77,7 @@ struct LearnConfig {
 };
 
 // Parses TOML text. Throws ConfigError naming the key, the bad value and what would be right.
-struct ConfigError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = heave::ConfigError;
 LearnConfig parse_config(std::string_view toml_text, std::string_view source_name = "config");
 LearnConfig load_config(const std::string& path);
 // The config as TOML (what the run directory stores as "the config as run").

@@ -13,11 +13,13 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "heave/common/error.hpp"
 
 namespace heave::session {
 
-struct PlotError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+class PlotError : public heave::Error {
+ public:
+  using heave::Error::Error;
 };
 
 struct RunCurve {

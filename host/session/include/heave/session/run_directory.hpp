@@ -25,11 +25,13 @@
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
 #include "heave/session/config.hpp"
+#include "heave/common/error.hpp"
 
 namespace heave::session {
 
-struct RunDirError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+class RunDirError : public heave::Error {
+ public:
+  using heave::Error::Error;
 };
 
 // One event read back from events.lcmlog, decoded.

@@ -19,6 +19,7 @@
 #pragma once
 
 #include "heave/auth/auth.hpp"
+#include "heave/common/error.hpp"
 
 #include "heave/rig/io/replay_guard.hpp"
 #include "heave/rig/io/wakeup.hpp"
@@ -68,10 +69,10 @@ struct LcmLinkOptions {
   ReplayGuard replay_guard;
 };
 
-// Why one received message was rejected before it reached the core ("" when it decoded).
+// Why one received message was rejected before it reached the core (empty when it decoded).
 // Exposed for tests; the link calls these on every message.
-std::string check_policy_bytes(const void* data, std::size_t size, std::size_t max_bytes);
-std::string check_command_bytes(const void* data, std::size_t size, std::size_t max_bytes);
+Rejection check_policy_bytes(const void* data, std::size_t size, std::size_t max_bytes);
+Rejection check_command_bytes(const void* data, std::size_t size, std::size_t max_bytes);
 
 // What the link decided about one received message: accepted by the core, or why not.
 struct LinkDecision {
@@ -129,8 +130,8 @@ class LcmLink {
   LinkDecision refuse(std::string reason, RejectedBy by, bool policy);  // counts, reports, returns
   void note_accepted(bool guard_saved);  // the core took it; the guard moved (and was saved?)
   // "" when the message may go to the core (no key, or a valid tag and a fresh seq).
-  std::string authenticate(const heave::policy_t& msg);
-  std::string authenticate(const heave::command_t& msg);
+  Rejection authenticate(const heave::policy_t& msg);
+  Rejection authenticate(const heave::command_t& msg);
   void run();
   int ms_until_status() const;  // poll timeout: 0 when a status is due
 

@@ -10,13 +10,14 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include "heave/common/error.hpp"
 
 namespace heave::rig::io {
 
 // A state file that exists but cannot be read or parsed: fail closed, naming the file and the fix.
-class ReplayStateError : public std::runtime_error {
+class ReplayStateError : public heave::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using heave::Error::Error;
 };
 
 class ReplayGuard {
@@ -26,9 +27,9 @@ class ReplayGuard {
   // Throws ReplayStateError when the file exists but is unreadable or malformed.
   explicit ReplayGuard(std::string state_file);
 
-  // "" when fresh; otherwise why not (the reason the link reports).
-  std::string check_policy(std::int64_t run_id, std::int64_t seq) const;
-  std::string check_command(std::int64_t seq) const;
+  // Empty when fresh; otherwise why not (the reason the link reports).
+  Rejection check_policy(std::int64_t run_id, std::int64_t seq) const;
+  Rejection check_command(std::int64_t seq) const;
   // Record an accepted message and, with a state file, persist it. False when the file could not
   // be written (the guard in memory is still updated; save_error() says why). `names_run`: the
   // command is a CENTER or START, which set the rig's run to its run_id.
