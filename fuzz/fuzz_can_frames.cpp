@@ -7,7 +7,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 
-#include <heave/common/can_frames.hpp>
+#include "heave/common/can_frames.hpp"
 
 #include "fuzz_common.hpp"
 

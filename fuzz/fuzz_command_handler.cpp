@@ -11,8 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using C = heave::command_t;
   fuzz::Bytes in(data, size);
   fuzz::LinkWorld w(in.u8());
-  std::optional<std::int64_t> last_seq;           // any accepted command (keyed guard)
-  std::optional<std::int64_t> last_ordered_seq;   // accepted non-ESTOP commands (the core's rule)
+  std::optional<std::int64_t> last_seq;          // any accepted command (keyed guard)
+  std::optional<std::int64_t> last_ordered_seq;  // accepted non-ESTOP commands (the core's rule)
   std::uint64_t sent = 0;
   const auto before = w.rig.link->counters();
   while (in.left() > 0) {
@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     last_seq = m.seq;
     w.rig.tick();  // the command takes effect in the tick
-    if (m.command == C::ESTOP) HEAVE_FUZZ_CHECK(w.rig.core.drive_disabled() && w.rig.core.state() == heave::status_t::ESTOP);
+    if (m.command == C::ESTOP)
+      HEAVE_FUZZ_CHECK(w.rig.core.drive_disabled() && w.rig.core.state() == heave::status_t::ESTOP);
   }
   const auto c = w.rig.link->counters();
   HEAVE_FUZZ_CHECK(c.commands_received - before.commands_received == sent);

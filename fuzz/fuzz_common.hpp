@@ -16,8 +16,8 @@ namespace heave::fuzz {
   std::abort();
 }
 
-#define HEAVE_FUZZ_CHECK(cond) \
-  do {                         \
+#define HEAVE_FUZZ_CHECK(cond)                                               \
+  do {                                                                       \
     if (!(cond)) ::heave::fuzz::invariant_failed(#cond, __FILE__, __LINE__); \
   } while (0)
 

@@ -3,9 +3,9 @@
 // accepted policy decodes to exactly the bytes received, has only finite numbers, passes
 // Waveform::validate against the rig's limits, carries a valid tag when the rig has a key, and its
 // seq is above every policy accepted before in the same run.
-#include <heave/common/waveform.hpp>
-
 #include <map>
+
+#include "heave/common/waveform.hpp"
 
 #include "link_world.hpp"
 

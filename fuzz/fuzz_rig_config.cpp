@@ -6,25 +6,55 @@
 #include <string>
 #include <string_view>
 
-#include "fuzz_common.hpp"
 #include "heave/rig/config.hpp"
+
+#include "fuzz_common.hpp"
 
 namespace {
 
 void check_finite(const heave::rig::RigConfig& c) {
-  const double values[] = {
-      c.calibration.linear_m_per_count, c.calibration.loadcell_N_per_count, c.calibration.loadcell_tare_counts,
-      c.calibration.tare_rest_tolerance_m, c.calibration.effective_radius_m, c.reward.mass_kg, c.reward.min_work_J,
-      c.centering.stroke_m, c.centering.stroke_tolerance_m, c.centering.speed_mps, c.centering.torque_Nm,
-      c.centering.speed_kp_Nms_per_rad, c.centering.speed_ki_Nm_per_rad, c.centering.reversal_hysteresis_m,
-      c.centering.timeout_s, c.centering.settle_tolerance_m, c.centering.settle_speed_mps, c.centering.settle_time_s,
-      c.control.tick_period_s, c.control.kp_Nm_per_m, c.control.kd_Nms_per_m, c.control.kd_filter_hz,
-      c.control.ff_Nm_per_mps, c.control.ff_Nm_per_mps2, c.control.torque_limit_Nm,
-      c.control.torque_rate_limit_Nm_per_s, c.control.ramp_speed_mps, c.safety.travel_limit_m,
-      c.safety.speed_limit_mps, c.safety.saturation_max_s, c.safety.heartbeat_timeout_s, c.safety.host_watchdog_s,
-      c.safety.linear_jump_m, c.safety.rotary_jump_rad, c.safety.loadcell_limit_N, c.link.status_rate_hz,
-      c.link.heartbeat_period_s, c.limits.max_amplitude_m, c.limits.max_speed_mps, c.limits.max_accel_mps2,
-      c.limits.min_period_s, c.limits.max_period_s};
+  const double values[] = {c.calibration.linear_m_per_count,
+                           c.calibration.loadcell_N_per_count,
+                           c.calibration.loadcell_tare_counts,
+                           c.calibration.tare_rest_tolerance_m,
+                           c.calibration.effective_radius_m,
+                           c.reward.mass_kg,
+                           c.reward.min_work_J,
+                           c.centering.stroke_m,
+                           c.centering.stroke_tolerance_m,
+                           c.centering.speed_mps,
+                           c.centering.torque_Nm,
+                           c.centering.speed_kp_Nms_per_rad,
+                           c.centering.speed_ki_Nm_per_rad,
+                           c.centering.reversal_hysteresis_m,
+                           c.centering.timeout_s,
+                           c.centering.settle_tolerance_m,
+                           c.centering.settle_speed_mps,
+                           c.centering.settle_time_s,
+                           c.control.tick_period_s,
+                           c.control.kp_Nm_per_m,
+                           c.control.kd_Nms_per_m,
+                           c.control.kd_filter_hz,
+                           c.control.ff_Nm_per_mps,
+                           c.control.ff_Nm_per_mps2,
+                           c.control.torque_limit_Nm,
+                           c.control.torque_rate_limit_Nm_per_s,
+                           c.control.ramp_speed_mps,
+                           c.safety.travel_limit_m,
+                           c.safety.speed_limit_mps,
+                           c.safety.saturation_max_s,
+                           c.safety.heartbeat_timeout_s,
+                           c.safety.host_watchdog_s,
+                           c.safety.linear_jump_m,
+                           c.safety.rotary_jump_rad,
+                           c.safety.loadcell_limit_N,
+                           c.link.status_rate_hz,
+                           c.link.heartbeat_period_s,
+                           c.limits.max_amplitude_m,
+                           c.limits.max_speed_mps,
+                           c.limits.max_accel_mps2,
+                           c.limits.min_period_s,
+                           c.limits.max_period_s};
   for (double v : values) HEAVE_FUZZ_CHECK(std::isfinite(v));
 }
 
@@ -37,7 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cfg = heave::rig::parse_config(text, "fuzz.toml");
   } catch (const heave::rig::ConfigError& e) {
     const std::string what = e.what();
-    HEAVE_FUZZ_CHECK(what.find("fuzz.toml") != std::string::npos);  // says which file
+    HEAVE_FUZZ_CHECK(what.find("fuzz.toml") != std::string::npos);           // says which file
     HEAVE_FUZZ_CHECK(what.size() > std::string_view("fuzz.toml: ").size());  // and what is wrong
     return 0;
   }

@@ -7,11 +7,11 @@
 // the fault code is a known one.
 #include <linux/can/error.h>
 
-#include <heave/common/can_frames.hpp>
-
-#include "fuzz_common.hpp"
+#include "heave/common/can_frames.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/rig_core.hpp"
+
+#include "fuzz_common.hpp"
 #include "rig_mock.hpp"
 
 namespace {
@@ -55,7 +55,8 @@ struct World {
     heave::trial_t tr;
     while (core.pop_trial(tr)) HEAVE_FUZZ_CHECK(std::isfinite(tr.reward));
     heave::raw_sample_t raw;
-    while (core.pop_raw(raw)) {}
+    while (core.pop_raw(raw)) {
+    }
     check_status();
   }
 
@@ -116,9 +117,15 @@ struct World {
     const std::int32_t v = static_cast<std::int32_t>(in.u32());
     const std::uint8_t bits = in.u8();
     switch (in.u8() % 4) {
-      case 0: core.on_frame(can::encode(can::LinearEncoderPdo{v, k, bits}), t_us); break;
-      case 1: core.on_frame(can::encode(can::RotaryEncoderPdo{v, k, bits}), t_us); break;
-      case 2: core.on_frame(can::encode(can::LoadCellPdo{v, k, bits}), t_us); break;
+      case 0:
+        core.on_frame(can::encode(can::LinearEncoderPdo{v, k, bits}), t_us);
+        break;
+      case 1:
+        core.on_frame(can::encode(can::RotaryEncoderPdo{v, k, bits}), t_us);
+        break;
+      case 2:
+        core.on_frame(can::encode(can::LoadCellPdo{v, k, bits}), t_us);
+        break;
       default:
         core.on_frame(can::encode(can::DrivePdo{static_cast<std::int16_t>(v), k, bits, in.u16()}), t_us);
     }
@@ -127,12 +134,23 @@ struct World {
   void knob(fuzz::Bytes& in) {
     const std::uint8_t v = in.u8();
     switch (in.u8() % 6) {
-      case 0: devices.silent[v % 4] = in.u8() % 64; break;
-      case 1: devices.linear_jump_counts = static_cast<std::int32_t>(in.u32()); break;
-      case 2: devices.drive_fault = v & 1; break;
-      case 3: devices.heartbeats = v & 1; break;
-      case 4: devices.loadcell_over_range = v & 1; break;
-      default: devices.linear_signal_error = v & 1;
+      case 0:
+        devices.silent[v % 4] = in.u8() % 64;
+        break;
+      case 1:
+        devices.linear_jump_counts = static_cast<std::int32_t>(in.u32());
+        break;
+      case 2:
+        devices.drive_fault = v & 1;
+        break;
+      case 3:
+        devices.heartbeats = v & 1;
+        break;
+      case 4:
+        devices.loadcell_over_range = v & 1;
+        break;
+      default:
+        devices.linear_signal_error = v & 1;
     }
   }
 };
@@ -155,7 +173,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         w.core.on_frame(f, w.t_us);
         break;
       }
-      case 1: w.inject_pdo(in); break;
+      case 1:
+        w.inject_pdo(in);
+        break;
       case 2: {
         can::Emergency e;
         const can::Node nodes[] = {can::Node::LinearEncoder, can::Node::RotaryEncoder, can::Node::LoadCell,
@@ -181,10 +201,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         w.core.on_frame(can::encode(can::Heartbeat{nodes[in.u8() % 4], in.u8()}), w.t_us);
         break;
       }
-      case 5: w.knob(in); break;
-      case 6: w.command(static_cast<std::int8_t>(1 + in.u8() % 7), in); break;  // 7: unknown code
-      case 7: w.policy(in); break;
-      case 8: w.core.request_shutdown(); break;
+      case 5:
+        w.knob(in);
+        break;
+      case 6:
+        w.command(static_cast<std::int8_t>(1 + in.u8() % 7), in);
+        break;  // 7: unknown code
+      case 7:
+        w.policy(in);
+        break;
+      case 8:
+        w.core.request_shutdown();
+        break;
       default: {
         const int n = 1 + in.u8() % 64;
         for (int i = 0; i < n; ++i) w.tick();

@@ -4,7 +4,7 @@
 // well-formed waveform of finite inputs whose period and amplitude are within the limits, and
 // whose sampled z, z-dot and z-ddot stay within the amplitude and the peak speed/acceleration it
 // reported (which are within the limits); evaluation never returns a non-finite value.
-#include <heave/common/waveform.hpp>
+#include "heave/common/waveform.hpp"
 
 #include "fuzz_common.hpp"
 

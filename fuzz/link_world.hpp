@@ -8,18 +8,18 @@
 // input, run_id = 7 or 8; order, gaps and replays within one input stay the fuzzer's choice.
 #pragma once
 
-#include <heave/command_t.hpp>
-#include "heave/auth/auth.hpp"
-#include <heave/policy_t.hpp>
-
 #include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
 
-#include "fuzz_common.hpp"
+#include "heave/auth/auth.hpp"
+#include "heave/command_t.hpp"
+#include "heave/policy_t.hpp"
 #include "heave/rig/io/lcm_link.hpp"
 #include "heave/rig/rig_core.hpp"
+
+#include "fuzz_common.hpp"
 
 namespace heave::fuzz {
 
@@ -34,7 +34,7 @@ struct Rig {
   std::unique_ptr<heave::rig::io::LcmLink> link;
   heave::rig::FrameOutbox out;
   std::int64_t t_us = 1'000'000;  // the rig's clock only moves forward, across inputs too
-  void tick() {  // hands queued policies/commands to the control side (the queues never fill up)
+  void tick() {                   // hands queued policies/commands to the control side (the queues never fill up)
     core.tick(t_us, out);
     t_us += 1000;
   }
@@ -71,7 +71,7 @@ struct LinkWorld {
     // lcm-gen's decode trusts array counts (a negative one throws length_error): check first, as
     // the link does.
     const heave::Rejection bad = std::is_same_v<Msg, heave::policy_t> ? heave::rig::io::check_policy_bytes(p, n, 4096)
-                                                                : heave::rig::io::check_command_bytes(p, n, 4096);
+                                                                      : heave::rig::io::check_command_bytes(p, n, 4096);
     Msg m;
     if (bad || m.decode(p, 0, static_cast<int>(n)) != static_cast<int>(n)) return b;
     m.seq = epoch + static_cast<std::int64_t>(static_cast<std::uint64_t>(m.seq) % 4096);
@@ -84,8 +84,6 @@ struct LinkWorld {
 };
 
 // Every decision the link returns has a reason exactly when it rejects.
-inline void check_decision(const heave::rig::io::LinkDecision& d) {
-  HEAVE_FUZZ_CHECK(d.accepted == d.reason.empty());
-}
+inline void check_decision(const heave::rig::io::LinkDecision& d) { HEAVE_FUZZ_CHECK(d.accepted == d.reason.empty()); }
 
 }  // namespace heave::fuzz

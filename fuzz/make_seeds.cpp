@@ -4,12 +4,6 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 
-#include <heave/command_t.hpp>
-#include "heave/auth/auth.hpp"
-#include <heave/common/can_frames.hpp>
-#include <heave/common/waveform.hpp>
-#include <heave/policy_t.hpp>
-
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -18,6 +12,12 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "heave/auth/auth.hpp"
+#include "heave/command_t.hpp"
+#include "heave/common/can_frames.hpp"
+#include "heave/common/waveform.hpp"
+#include "heave/policy_t.hpp"
 
 namespace {
 
@@ -83,10 +83,14 @@ command_t command(std::int8_t code, std::int64_t seq) {
 
 void can_seeds(const fs::path& d) {
   using namespace heave::can;
-  const can_frame frames[] = {
-      encode(Sync{3}), encode(LinearEncoderPdo{73412, 3, 0}), encode(RotaryEncoderPdo{-1200, 3, 1}),
-      encode(LoadCellPdo{151237, 3, 0}), encode(DrivePdo{-420, 3, 1, 0}), encode(DriveCommand{1400, 1, 3}),
-      encode(Heartbeat{Node::Drive, Heartbeat::kOperational}), encode(Emergency{Node::Drive, 0x2310, 1, {}})};
+  const can_frame frames[] = {encode(Sync{3}),
+                              encode(LinearEncoderPdo{73412, 3, 0}),
+                              encode(RotaryEncoderPdo{-1200, 3, 1}),
+                              encode(LoadCellPdo{151237, 3, 0}),
+                              encode(DrivePdo{-420, 3, 1, 0}),
+                              encode(DriveCommand{1400, 1, 3}),
+                              encode(Heartbeat{Node::Drive, Heartbeat::kOperational}),
+                              encode(Emergency{Node::Drive, 0x2310, 1, {}})};
   int i = 0;
   for (const can_frame& f : frames) {
     Blob b = frame_bytes(f);
@@ -134,8 +138,11 @@ void policy_seeds(const fs::path& d) {
 
 void command_seeds(const fs::path& d) {
   Blob plain{0};
-  for (auto [code, seq] : {std::pair{command_t::CENTER, 10}, {command_t::HEARTBEAT, 11}, {command_t::START, 12},
-                           {command_t::ESTOP, 5}, {command_t::CLEAR_FAULT, 13}})
+  for (auto [code, seq] : {std::pair{command_t::CENTER, 10},
+                           {command_t::HEARTBEAT, 11},
+                           {command_t::START, 12},
+                           {command_t::ESTOP, 5},
+                           {command_t::CLEAR_FAULT, 13}})
     append_message(plain, lcm_bytes(command(code, seq)));
   write(d, "unsigned_sequence", plain);
   command_t c = command(command_t::CENTER, 100);

@@ -15,6 +15,7 @@ packages=(
   iproute2 util-linux                       # unshare + ip for the namespaced LCM tests
   libsodium-dev                             # HMAC-SHA256 tags on HEAVE_POLICY/HEAVE_COMMAND (docs/hardening.md)
   clang libclang-rt-14-dev                  # libFuzzer targets under fuzz/ (scripts/fuzz.sh)
+  clang-format clang-tidy                   # the tree's format (ctest format.clang_format) and scripts/tidy.sh
   python3-cmaes nlohmann-json3-dev         # CMA-ES peer (scripts/cmaes_driver.py) and heave evaluate's JSON lines (docs/benchmarks.md)
 )
 if [[ "${1:-}" == "--cross" ]]; then

@@ -39,8 +39,8 @@ Key::Key(std::vector<std::uint8_t> bytes) : bytes_(std::move(bytes)) {
   if (bytes_.size() < kMinKeyBytes || bytes_.size() > kMaxKeyBytes) {
     const std::size_t n = bytes_.size();
     sodium_memzero(bytes_.data(), bytes_.size());
-    throw AuthError("key of " + std::to_string(n) + " bytes: a key must have " + std::to_string(kMinKeyBytes) +
-                    " to " + std::to_string(kMaxKeyBytes) + " bytes (32 recommended: openssl rand -hex 32)");
+    throw AuthError("key of " + std::to_string(n) + " bytes: a key must have " + std::to_string(kMinKeyBytes) + " to " +
+                    std::to_string(kMaxKeyBytes) + " bytes (32 recommended: openssl rand -hex 32)");
   }
 }
 
@@ -91,8 +91,7 @@ Key parse_key_hex(const std::string& text) {
 
 Key load_key_file(const std::string& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw AuthError("key file " + path + ": " + std::strerror(errno));
+  if (::stat(path.c_str(), &st) != 0) throw AuthError("key file " + path + ": " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw AuthError("key file " + path + " is not a regular file");
   if ((st.st_mode & 077u) != 0)
     throw AuthError("key file " + path + " has mode " + octal(st.st_mode) +

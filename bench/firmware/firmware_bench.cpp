@@ -1,15 +1,16 @@
 // heave-rig speed: the tick's compute time (goal: median <= 1 µs) and the closed-loop simulated-time
 // ratio (plant + devices + firmware in one thread over inproc:, as `heave simulate` runs it).
 // The realtime wake-up jitter soak is `heave-rig --jitter-soak SECONDS` (prints p50/p99/max, misses).
-#include <benchmark/benchmark.h>
 #include <time.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
-#include "heave/simrig/sim_rig.hpp"
+#include <benchmark/benchmark.h>
+
 #include "heave/common/clock.hpp"
+#include "heave/simrig/sim_rig.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Plant step cost, and simulated seconds per wall second at the 1 kHz tick (the "x real time"
-// counter: simulated seconds per wall second, issue 3's goal 10,000x, floor 2,000x).
+// counter: simulated seconds per wall second; goal 10,000x, floor 2,000x, docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
 #include "heave/sim/prescribed_run.hpp"
@@ -26,8 +26,8 @@ void BM_PlantStepPrescribed(benchmark::State& state) {
     plant.step_prescribed(w.at(t), rig_spec::kTick_s);
     benchmark::DoNotOptimize(plant.reward_signals().forward_speed_mps);
   }
-  state.counters["x_real_time"] = benchmark::Counter(double(state.iterations()) * rig_spec::kTick_s,
-                                                     benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(double(state.iterations()) * rig_spec::kTick_s, benchmark::Counter::kIsRate);
   state.SetLabel(std::string(wing_name(plant.config().wing)));
 }
 BENCHMARK(BM_PlantStepPrescribed)->Arg(0)->Arg(1)->Arg(2);
@@ -45,8 +45,8 @@ void BM_PlantStepTorque(benchmark::State& state) {
     plant.step_torque(180.0 * (ref.z_m - s.z_m) + 5.0 * (ref.zdot_mps - s.zdot_mps), rig_spec::kTick_s);
     benchmark::DoNotOptimize(s.z_m);
   }
-  state.counters["x_real_time"] = benchmark::Counter(double(state.iterations()) * rig_spec::kTick_s,
-                                                     benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(double(state.iterations()) * rig_spec::kTick_s, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlantStepTorque);
 
@@ -58,8 +58,7 @@ void BM_ThousandFlapRigidRun(benchmark::State& state) {
     auto recs = run_prescribed(c, w, {1000, 0, 0.5});
     benchmark::DoNotOptimize(recs.data());
   }
-  state.counters["x_real_time"] = benchmark::Counter(double(state.iterations()) * 1000.0,
-                                                     benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] = benchmark::Counter(double(state.iterations()) * 1000.0, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ThousandFlapRigidRun)->Unit(benchmark::kMillisecond);
 

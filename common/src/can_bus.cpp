@@ -1,4 +1,4 @@
-// open_bus(): the URI dispatcher (DESIGN §3.4). Each backend lives in its own can_bus_<name>.cpp.
+// open_bus(): the URI dispatcher (docs/design.md §3.4). Each backend lives in its own can_bus_<name>.cpp.
 #include "heave/common/can_bus.hpp"
 
 #include <stdexcept>

@@ -101,7 +101,8 @@ class InprocBus final : public Bus {
     std::lock_guard lock(g_registry_mutex);
     wire_->slots[self_].active.store(false, std::memory_order_release);
     can_frame f;
-    while (wire_->slots[self_].ring.pop(f)) {}  // the next owner of the slot starts empty
+    while (wire_->slots[self_].ring.pop(f)) {
+    }  // the next owner of the slot starts empty
   }
   InprocBus(const InprocBus&) = delete;
   InprocBus& operator=(const InprocBus&) = delete;
@@ -118,7 +119,10 @@ class InprocBus final : public Bus {
       s.signal.fetch_add(1, std::memory_order_seq_cst);
       if (s.waiting.load(std::memory_order_seq_cst) != 0) futex_wake(s.signal);
     }
-    if (all) ++stats_.frames_sent; else ++stats_.send_failures;
+    if (all)
+      ++stats_.frames_sent;
+    else
+      ++stats_.send_failures;
     return all;
   }
   bool receive(can_frame& frame) noexcept override {
@@ -131,7 +135,8 @@ class InprocBus final : public Bus {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
       if (!s.ring.empty()) return true;
-      const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) return false;
       const std::uint32_t seen = s.signal.load(std::memory_order_seq_cst);
       s.waiting.store(1, std::memory_order_seq_cst);

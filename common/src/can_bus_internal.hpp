@@ -16,7 +16,7 @@
 
 namespace heave::can::detail {
 
-// The one frame size every backend carries: classic CAN, struct can_frame (DESIGN §3.4).
+// The one frame size every backend carries: classic CAN, struct can_frame (docs/design.md §3.4).
 static_assert(sizeof(can_frame) == CAN_MTU, "struct can_frame must be exactly CAN_MTU bytes");
 
 // "open_bus("<uri>"): <call> failed: <strerror>. <hint>"

@@ -98,7 +98,8 @@ void set_opt(std::string_view uri, int fd, int level, int opt, const void* val, 
 
 std::unique_ptr<Bus> open_socketcan(std::string_view uri, std::string_view ifname) {
   if (ifname.size() >= IFNAMSIZ)
-    fail(uri, "interface name check", 0, "an interface name has at most " + std::to_string(IFNAMSIZ - 1) + " characters");
+    fail(uri, "interface name check", 0,
+         "an interface name has at most " + std::to_string(IFNAMSIZ - 1) + " characters");
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     const int err = errno;

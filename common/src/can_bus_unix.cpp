@@ -10,8 +10,9 @@
 #include <array>
 #include <cstddef>
 
-#include "can_bus_internal.hpp"
 #include "heave/common/can_bus_hub.hpp"
+
+#include "can_bus_internal.hpp"
 
 namespace heave::can {
 namespace {
@@ -142,7 +143,8 @@ class UnixClientBus final : public Bus {
       if (rx_count_ > 0) return true;
       if (!up_) return false;
     } while (std::chrono::steady_clock::now() < spin_end);
-    const auto left = timeout - std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start);
+    const auto left =
+        timeout - std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start);
     pollfd p{fd_, POLLIN, 0};
     return ::poll(&p, 1, detail::poll_timeout_ms(left)) > 0 && (p.revents & (POLLIN | POLLHUP)) != 0;
   }
@@ -245,7 +247,8 @@ bool UnixBusHub::wait_readable(std::chrono::microseconds timeout) noexcept {
     if (inbox_size_ > 0) return true;
   } while (std::chrono::steady_clock::now() < spin_end);
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::microseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return false;
     std::array<pollfd, kMaxClients + 1> fds;
     fds[0] = {listen_fd_, POLLIN, 0};

@@ -16,22 +16,26 @@ can_frame make(canid_t id, std::uint8_t dlc) noexcept {
   return f;
 }
 
-void put_u16(std::uint8_t* p, std::uint16_t v) noexcept { p[0] = std::uint8_t(v); p[1] = std::uint8_t(v >> 8); }
+void put_u16(std::uint8_t* p, std::uint16_t v) noexcept {
+  p[0] = std::uint8_t(v);
+  p[1] = std::uint8_t(v >> 8);
+}
 void put_i32(std::uint8_t* p, std::int32_t s) noexcept {
   const auto v = static_cast<std::uint32_t>(s);
-  p[0] = std::uint8_t(v); p[1] = std::uint8_t(v >> 8); p[2] = std::uint8_t(v >> 16); p[3] = std::uint8_t(v >> 24);
+  p[0] = std::uint8_t(v);
+  p[1] = std::uint8_t(v >> 8);
+  p[2] = std::uint8_t(v >> 16);
+  p[3] = std::uint8_t(v >> 24);
 }
 std::uint16_t get_u16(const std::uint8_t* p) noexcept { return std::uint16_t(p[0] | (p[1] << 8)); }
 std::int32_t get_i32(const std::uint8_t* p) noexcept {
-  return static_cast<std::int32_t>(std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) |
-                                   (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24));
+  return static_cast<std::int32_t>(std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
+                                   (std::uint32_t(p[3]) << 24));
 }
 
 // A data frame with exactly this standard id and DLC (no RTR, no error, no extended id, and no
 // stray bits above the 11-bit id: fuzz_can_frames found 0x660184 passing as 0x184).
-bool is(const can_frame& f, canid_t id, std::uint8_t dlc) noexcept {
-  return f.can_id == id && f.can_dlc == dlc;
-}
+bool is(const can_frame& f, canid_t id, std::uint8_t dlc) noexcept { return f.can_id == id && f.can_dlc == dlc; }
 
 bool known_node(std::uint32_t n) noexcept {
   return n == std::uint32_t(Node::LinearEncoder) || n == std::uint32_t(Node::RotaryEncoder) ||
@@ -57,8 +61,14 @@ bool unpdo6(const can_frame& f, Node node, Pdo& out, std::int32_t& value, std::u
 
 }  // namespace
 
-can_frame encode(const Sync& m) noexcept { can_frame f = make(kSyncId, 1); f.data[0] = m.counter; return f; }
-can_frame encode(const LinearEncoderPdo& m) noexcept { return pdo6(Node::LinearEncoder, m.counts, m.counter, m.status); }
+can_frame encode(const Sync& m) noexcept {
+  can_frame f = make(kSyncId, 1);
+  f.data[0] = m.counter;
+  return f;
+}
+can_frame encode(const LinearEncoderPdo& m) noexcept {
+  return pdo6(Node::LinearEncoder, m.counts, m.counter, m.status);
+}
 can_frame encode(const RotaryEncoderPdo& m) noexcept { return pdo6(Node::RotaryEncoder, m.counts, m.counter, m.flags); }
 can_frame encode(const LoadCellPdo& m) noexcept { return pdo6(Node::LoadCell, m.raw, m.counter, m.flags); }
 
@@ -79,7 +89,11 @@ can_frame encode(const DriveCommand& m) noexcept {
   return f;
 }
 
-can_frame encode(const Heartbeat& m) noexcept { can_frame f = make(heartbeat_id(m.node), 1); f.data[0] = m.state; return f; }
+can_frame encode(const Heartbeat& m) noexcept {
+  can_frame f = make(heartbeat_id(m.node), 1);
+  f.data[0] = m.state;
+  return f;
+}
 
 can_frame encode(const Emergency& m) noexcept {
   can_frame f = make(emcy_id(m.node), 8);
@@ -94,9 +108,15 @@ bool decode(const can_frame& f, Sync& out) noexcept {
   out.counter = f.data[0];
   return true;
 }
-bool decode(const can_frame& f, LinearEncoderPdo& out) noexcept { return unpdo6(f, Node::LinearEncoder, out, out.counts, out.status); }
-bool decode(const can_frame& f, RotaryEncoderPdo& out) noexcept { return unpdo6(f, Node::RotaryEncoder, out, out.counts, out.flags); }
-bool decode(const can_frame& f, LoadCellPdo& out) noexcept { return unpdo6(f, Node::LoadCell, out, out.raw, out.flags); }
+bool decode(const can_frame& f, LinearEncoderPdo& out) noexcept {
+  return unpdo6(f, Node::LinearEncoder, out, out.counts, out.status);
+}
+bool decode(const can_frame& f, RotaryEncoderPdo& out) noexcept {
+  return unpdo6(f, Node::RotaryEncoder, out, out.counts, out.flags);
+}
+bool decode(const can_frame& f, LoadCellPdo& out) noexcept {
+  return unpdo6(f, Node::LoadCell, out, out.raw, out.flags);
+}
 
 bool decode(const can_frame& f, DrivePdo& out) noexcept {
   if (!is(f, pdo_id(Node::Drive), 6)) return false;

@@ -1,13 +1,13 @@
 #include "heave/common/waveform.hpp"
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/Dense>
 
 namespace heave {
 namespace {
@@ -69,9 +69,12 @@ std::optional<Preset> parse_preset(std::string_view name) {
 
 std::string_view preset_name(Preset preset) {
   switch (preset) {
-    case Preset::Sine: return "sine";
-    case Preset::Square: return "square";
-    case Preset::Triangle: return "triangle";
+    case Preset::Sine:
+      return "sine";
+    case Preset::Square:
+      return "square";
+    case Preset::Triangle:
+      return "triangle";
   }
   return "?";
 }
@@ -92,9 +95,11 @@ Waveform::Params Waveform::preset_params(Preset preset) noexcept {
     }
     // A smoothed square: rises fast, holds near the peak. Knots chosen so the spline stays
     // monotone between 0 and the peak (no ripple, hence no extra extrema and mean |z-dot| = 4A/T).
-    case Preset::Square: return {0.80, 0.97, 1.0, 0.97, 0.80};
+    case Preset::Square:
+      return {0.80, 0.97, 1.0, 0.97, 0.80};
     // The knots of a triangle wave; the spline rounds its corners slightly.
-    case Preset::Triangle: return {1.0 / 3.0, 2.0 / 3.0, 1.0, 2.0 / 3.0, 1.0 / 3.0};
+    case Preset::Triangle:
+      return {1.0 / 3.0, 2.0 / 3.0, 1.0, 2.0 / 3.0, 1.0 / 3.0};
   }
   return {};
 }
@@ -104,13 +109,18 @@ Waveform Waveform::from_preset(Preset preset, double period_s, double amplitude_
 }
 
 void Waveform::build() noexcept {
-  a_.fill(0.0); b_.fill(0.0); c_.fill(0.0); d_.fill(0.0);
+  a_.fill(0.0);
+  b_.fill(0.0);
+  c_.fill(0.0);
+  d_.fill(0.0);
   peak_speed_ = peak_accel_ = 0.0;
   well_formed_ = false;
   const bool finite_inputs = std::isfinite(period_s_) && std::isfinite(amplitude_m_) &&
                              std::all_of(params_.begin(), params_.end(), [](double v) { return std::isfinite(v); });
-  const double max_param = finite_inputs ? std::abs(*std::max_element(params_.begin(), params_.end(),
-                               [](double x, double y) { return std::abs(x) < std::abs(y); })) : 0.0;
+  const double max_param =
+      finite_inputs ? std::abs(*std::max_element(params_.begin(), params_.end(),
+                                                 [](double x, double y) { return std::abs(x) < std::abs(y); }))
+                    : 0.0;
   if (!finite_inputs || !(period_s_ > 0.0) || !(amplitude_m_ > 0.0) || !(max_param > 1e-12)) {
     h_ = (std::isfinite(period_s_) && period_s_ > 0.0 ? period_s_ : 1.0) / double(N);
     return;
@@ -118,7 +128,8 @@ void Waveform::build() noexcept {
   h_ = period_s_ / double(N);
   // Knot heights, normalised so the largest parameter is 1 (keeps the solve well scaled).
   Eigen::Matrix<double, N, 1> y;
-  y(0) = 0.0; y(6) = 0.0;
+  y(0) = 0.0;
+  y(6) = 0.0;
   for (std::size_t i = 0; i < kNumParams; ++i) {
     y(i + 1) = params_[i] / max_param;
     y(i + 7) = -params_[i] / max_param;
@@ -140,13 +151,21 @@ void Waveform::build() noexcept {
   if (!(peak > 0.0) || !std::isfinite(peak)) return;
   const double scale = amplitude_m_ / peak;
   for (std::size_t i = 0; i < N; ++i) {
-    a_[i] *= scale; b_[i] *= scale; c_[i] *= scale; d_[i] *= scale;
+    a_[i] *= scale;
+    b_[i] *= scale;
+    c_[i] *= scale;
+    d_[i] *= scale;
     // z-dot = b + 2c u + 3d u^2 is quadratic; z-ddot = 2c + 6d u is linear on the segment.
     peak_speed_ = std::max(peak_speed_, cubic_peak(b_[i], 2.0 * c_[i], 3.0 * d_[i], 0.0, h_));
     peak_accel_ = std::max({peak_accel_, std::abs(2.0 * c_[i]), std::abs(2.0 * c_[i] + 6.0 * d_[i] * h_)});
   }
   well_formed_ = std::isfinite(peak_speed_) && std::isfinite(peak_accel_);
-  if (!well_formed_) { a_.fill(0.0); b_.fill(0.0); c_.fill(0.0); d_.fill(0.0); }
+  if (!well_formed_) {
+    a_.fill(0.0);
+    b_.fill(0.0);
+    c_.fill(0.0);
+    d_.fill(0.0);
+  }
 }
 
 Waveform::State Waveform::at(double t_s) const noexcept {
@@ -157,8 +176,7 @@ Waveform::State Waveform::at(double t_s) const noexcept {
   std::size_t i = static_cast<std::size_t>(t / h_);
   if (i >= N) i = N - 1;
   const double u = t - double(i) * h_;
-  return {a_[i] + u * (b_[i] + u * (c_[i] + u * d_[i])),
-          b_[i] + u * (2.0 * c_[i] + 3.0 * d_[i] * u),
+  return {a_[i] + u * (b_[i] + u * (c_[i] + u * d_[i])), b_[i] + u * (2.0 * c_[i] + 3.0 * d_[i] * u),
           2.0 * c_[i] + 6.0 * d_[i] * u};
 }
 
@@ -192,26 +210,36 @@ std::vector<Violation> Waveform::validate(const WaveformLimits& lim) const {
   };
   for (std::size_t i = 0; i < kNumParams; ++i) {
     if (!std::isfinite(params_[i]))
-      add("non_finite", params_[i], 0.0, "parameter p" + std::to_string(i + 1) + " is " + fmt(params_[i]) + "; every parameter must be a finite number");
+      add("non_finite", params_[i], 0.0,
+          "parameter p" + std::to_string(i + 1) + " is " + fmt(params_[i]) +
+              "; every parameter must be a finite number");
   }
-  if (!std::isfinite(period_s_)) add("non_finite", period_s_, 0.0, "period_s is " + fmt(period_s_) + "; it must be a finite number of seconds");
-  if (!std::isfinite(amplitude_m_)) add("non_finite", amplitude_m_, 0.0, "amplitude_m is " + fmt(amplitude_m_) + "; it must be a finite number of metres");
+  if (!std::isfinite(period_s_))
+    add("non_finite", period_s_, 0.0, "period_s is " + fmt(period_s_) + "; it must be a finite number of seconds");
+  if (!std::isfinite(amplitude_m_))
+    add("non_finite", amplitude_m_, 0.0,
+        "amplitude_m is " + fmt(amplitude_m_) + "; it must be a finite number of metres");
   if (!out.empty()) return out;
   if (std::all_of(params_.begin(), params_.end(), [](double v) { return std::abs(v) <= 1e-12; }))
-    add("zero_shape", 0.0, 0.0, "all five parameters are zero: the shape has no amplitude to scale; give at least one non-zero knot");
+    add("zero_shape", 0.0, 0.0,
+        "all five parameters are zero: the shape has no amplitude to scale; give at least one non-zero knot");
   if (period_s_ < lim.min_period_s || period_s_ > lim.max_period_s)
     add("period_s", period_s_, period_s_ < lim.min_period_s ? lim.min_period_s : lim.max_period_s,
-        "period_s = " + fmt(period_s_) + " s is outside the rig's range [" + fmt(lim.min_period_s) + ", " + fmt(lim.max_period_s) + "] s");
+        "period_s = " + fmt(period_s_) + " s is outside the rig's range [" + fmt(lim.min_period_s) + ", " +
+            fmt(lim.max_period_s) + "] s");
   if (!(amplitude_m_ > 0.0) || amplitude_m_ > lim.max_amplitude_m)
     add("amplitude_m", amplitude_m_, lim.max_amplitude_m,
-        "amplitude_m = " + fmt(amplitude_m_) + " m must be in (0, " + fmt(lim.max_amplitude_m) + "] m (the yoke's travel)");
+        "amplitude_m = " + fmt(amplitude_m_) + " m must be in (0, " + fmt(lim.max_amplitude_m) +
+            "] m (the yoke's travel)");
   if (!well_formed_) return out;
   if (peak_speed_ > lim.max_speed_mps)
     add("speed_mps", peak_speed_, lim.max_speed_mps,
-        "peak |z-dot| = " + fmt(peak_speed_) + " m/s exceeds the rig's limit " + fmt(lim.max_speed_mps) + " m/s (lengthen the period or smooth the shape)");
+        "peak |z-dot| = " + fmt(peak_speed_) + " m/s exceeds the rig's limit " + fmt(lim.max_speed_mps) +
+            " m/s (lengthen the period or smooth the shape)");
   if (peak_accel_ > lim.max_accel_mps2)
     add("accel_mps2", peak_accel_, lim.max_accel_mps2,
-        "peak |z-ddot| = " + fmt(peak_accel_) + " m/s^2 exceeds the rig's limit " + fmt(lim.max_accel_mps2) + " m/s^2 (lengthen the period or smooth the shape)");
+        "peak |z-ddot| = " + fmt(peak_accel_) + " m/s^2 exceeds the rig's limit " + fmt(lim.max_accel_mps2) +
+            " m/s^2 (lengthen the period or smooth the shape)");
   return out;
 }
 

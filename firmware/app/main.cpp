@@ -1,7 +1,5 @@
 // heave-rig: the rig firmware. Thin main: parse, load and validate the config (a bad one stops here,
 // before anything moves), open the bus and LCM, run the loop until SIGINT/SIGTERM, stop safely.
-#include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -10,6 +8,8 @@
 #include <iostream>
 #include <memory>
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "heave/auth/auth.hpp"
 #include "heave/common/can_bus.hpp"
@@ -26,7 +26,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }  // lock-free atomic stor
 
 struct Args {
   std::string config, bus = "unix:@heave", lcm_url = heave::rig::io::kDefaultLcmUrl, clock = "realtime";
-  std::string key_file;  // HMAC key: only signed policies/commands pass (docs/hardening.md)
+  std::string key_file;      // HMAC key: only signed policies/commands pass (docs/hardening.md)
   std::string replay_state;  // the replay guard's state file (survives restarts)
   bool wait_policy = false, raw = false, no_mlock = false;
   double jitter_soak_s = 0.0;
@@ -63,8 +63,8 @@ int run(const Args& a) {
   const std::string key_file = a.key_file.empty() ? cfg.link.key_file : a.key_file;  // --key-file wins
   if (!key_file.empty()) {  // before the bus opens: a bad key stops the rig before anything moves
     link_opt.key = heave::auth::load_key_file(key_file);  // refuses a group/other-readable file
-    std::cerr << "heave-rig: host link authenticated: HMAC-SHA256 key " << link_opt.key->fingerprint()
-              << " from " << key_file << "\n";
+    std::cerr << "heave-rig: host link authenticated: HMAC-SHA256 key " << link_opt.key->fingerprint() << " from "
+              << key_file << "\n";
     if (!a.replay_state.empty()) {
       link_opt.replay_guard = heave::rig::io::ReplayGuard(a.replay_state);  // a damaged file stops it here
       std::cerr << "heave-rig: replay guard kept in " << a.replay_state << "\n";

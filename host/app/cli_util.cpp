@@ -16,7 +16,8 @@ std::vector<double> parse_list(const std::string& text, const std::string& flag)
     errno = 0;
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || end == item.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
-      throw UsageError(flag + ": '" + item + "' is not a finite number (expected a comma-separated list such as 0.5,0.9,1,0.9,0.5)");
+      throw UsageError(flag + ": '" + item +
+                       "' is not a finite number (expected a comma-separated list such as 0.5,0.9,1,0.9,0.5)");
     }
     out.push_back(v);
   }

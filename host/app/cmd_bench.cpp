@@ -1,6 +1,8 @@
 // heave bench learn: every algorithm on the same simulated rig (bench_tasks.hpp), the same noise
 // (plant seed = run seed), the same flap budget, many seeds; a fair tuning sweep first (the same
 // 9 settings per algorithm, on separate seeds); COCO-style tables and curves (docs/benchmarks.md).
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -10,11 +12,10 @@
 #include <sstream>
 #include <thread>
 
-#include <unistd.h>
-
 #include "heave/bench/report.hpp"
-#include "commands.hpp"
 #include "heave/common/error.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -66,7 +67,8 @@ std::string find_driver(const std::string& given, const std::string& exe) {
   for (int up = 0; up < 4; ++up, dir = dir.parent_path())
     if (fs::exists(dir / "scripts/cmaes_driver.py")) return (dir / "scripts/cmaes_driver.py").string();
   if (fs::exists("/usr/share/heave/cmaes_driver.py")) return "/usr/share/heave/cmaes_driver.py";
-  throw UsageError("cannot find scripts/cmaes_driver.py: pass --cmaes-driver PATH (or leave cmaes out of --algorithms)");
+  throw UsageError(
+      "cannot find scripts/cmaes_driver.py: pass --cmaes-driver PATH (or leave cmaes out of --algorithms)");
 }
 
 // Runs every spec on `jobs` threads; results in spec order. Progress on stderr.
@@ -93,8 +95,8 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int jobs, cons
 
 // The tuning sweep: every algorithm's 9 settings on separate seeds (1001..); the best mean
 // fraction of the optimum over the run (area under the curve) wins.
-std::map<Algo, Hyper> sweep(const BenchOptions& o, const std::vector<Algo>& algos, const RunSpec& base,
-                            TaskKind task, const fs::path& out) {
+std::map<Algo, Hyper> sweep(const BenchOptions& o, const std::vector<Algo>& algos, const RunSpec& base, TaskKind task,
+                            const fs::path& out) {
   std::vector<RunSpec> specs;
   for (Algo a : algos)
     for (int h = 0; h < kSweepSize; ++h)
@@ -142,7 +144,8 @@ std::map<Algo, Hyper> read_sweep(const std::string& paths) {
     std::getline(in, line);
     while (std::getline(in, line)) {
       const std::vector<std::string> f = split(line);
-      if (f.size() < 4) throw UsageError("--sweep-from: malformed line '" + line + "' (expected algorithm,setting,hyper,score)");
+      if (f.size() < 4)
+        throw UsageError("--sweep-from: malformed line '" + line + "' (expected algorithm,setting,hyper,score)");
       const auto a = parse_algo(f[0]);
       if (!a) throw UsageError("--sweep-from: unknown algorithm '" + f[0] + "'");
       const int index = std::stoi(f[1]);
@@ -170,17 +173,22 @@ Selection parse_selection(const BenchOptions& o) {
     tasks.push_back(*k);
   }
   std::vector<Algo> algos;
-  if (o.algorithms == "all") algos = all_algorithms();
+  if (o.algorithms == "all")
+    algos = all_algorithms();
   else
     for (const auto& a : split(o.algorithms)) {
       const auto k = parse_algo(a);
-      if (!k) throw UsageError("--algorithms: unknown algorithm '" + a + "' (expected all, or some of wp-gaussian, "
-                               "wp-shell, wp-reshaped, wp-reshaped-shell, wp-antithetic-shell, wp-antithetic-reshaped-shell, spsa, "
-                               "ars, pgpe, cmaes, bobyqa, sbplx, cobyla)");
+      if (!k)
+        throw UsageError(
+            "--algorithms: unknown algorithm '" + a +
+            "' (expected all, or some of wp-gaussian, "
+            "wp-shell, wp-reshaped, wp-reshaped-shell, wp-antithetic-shell, wp-antithetic-reshaped-shell, spsa, "
+            "ars, pgpe, cmaes, bobyqa, sbplx, cobyla)");
       algos.push_back(*k);
     }
   if (tasks.empty() || algos.empty()) throw UsageError("--tasks and --algorithms must name at least one each");
-  if (o.seeds < 1 || o.jobs < 1 || o.sweep_seeds < 1) throw UsageError("--seeds, --sweep-seeds and --jobs must be >= 1");
+  if (o.seeds < 1 || o.jobs < 1 || o.sweep_seeds < 1)
+    throw UsageError("--seeds, --sweep-seeds and --jobs must be >= 1");
   if (o.eval_every < 1 || o.flaps < o.eval_every || o.flaps % o.eval_every != 0 || o.sweep_flaps % o.eval_every != 0)
     throw UsageError("--flaps and --sweep-flaps must be positive multiples of --eval-every");
   if (!(o.grid_centre > 0.0)) throw UsageError("--grid-centre: expected a factor > 0 (1 = the base grid)");
@@ -210,8 +218,8 @@ int report(const BenchOptions& o, const Selection& sel, const std::vector<RunSpe
       if (!ptrs.empty()) rows.push_back(summarise(ptrs));
     }
   write_summary(out / "summary.csv", out / "table.md", rows, optima, o.flaps);
-  std::printf("heave bench learn: %zu runs (%d failed), %ld flaps each, results in %s\n", runs.size(), failed,
-              o.flaps, out.c_str());
+  std::printf("heave bench learn: %zu runs (%d failed), %ld flaps each, results in %s\n", runs.size(), failed, o.flaps,
+              out.c_str());
   for (const Algo a : sel.algos)
     std::printf("  %-18s %s\n", algo_name(a).c_str(), (hyper.count(a) ? hyper[a] : Hyper{}).label(a).c_str());
   try {
@@ -240,8 +248,10 @@ void run_bench(const BenchOptions& o, int& exit_code) {
   for (const auto& [t, v] : optima) std::fprintf(stderr, "noise-free optimum of %s: %.5f\n", task_name(t).c_str(), v);
 
   std::map<Algo, Hyper> hyper;
-  if (!o.sweep_from.empty()) hyper = read_sweep(o.sweep_from);
-  else if (!o.no_sweep) hyper = sweep(o, algos, base, sel.sweep_task, out);
+  if (!o.sweep_from.empty())
+    hyper = read_sweep(o.sweep_from);
+  else if (!o.no_sweep)
+    hyper = sweep(o, algos, base, sel.sweep_task, out);
   if (o.sweep_only) {
     for (const auto& [a, h] : hyper) std::printf("  %-18s %s\n", algo_name(a).c_str(), h.label(a).c_str());
     return;
@@ -266,18 +276,21 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (learning efficiency against peer optimisers)");
   bench->require_subcommand(1);
-  CLI::App* cmd = bench->add_subcommand("learn", "Every algorithm on the same simulated rig, same noise and flap budget");
+  CLI::App* cmd =
+      bench->add_subcommand("learn", "Every algorithm on the same simulated rig, same noise and flap budget");
   cmd->add_option("--tasks", o->tasks, "comma list of rigid, rubber, pitching, bowl")->capture_default_str();
   cmd->add_option("--algorithms", o->algorithms, "all, or a comma list (wp-reshaped-shell, spsa, cmaes, ...)")
       ->capture_default_str();
   cmd->add_option("--seeds", o->seeds, "seeds per algorithm and task (1..N)")->capture_default_str();
   cmd->add_option("--flaps", o->flaps, "flap budget per run")->capture_default_str();
-  cmd->add_option("--eval-every", o->eval_every, "flaps between noise-free evaluations of the mean")->capture_default_str();
+  cmd->add_option("--eval-every", o->eval_every, "flaps between noise-free evaluations of the mean")
+      ->capture_default_str();
   cmd->add_flag("--no-sweep", o->no_sweep, "skip the tuning sweep (base settings for all)");
   cmd->add_option("--sweep-seeds", o->sweep_seeds, "seeds per setting in the sweep (1001..)")->capture_default_str();
   cmd->add_option("--sweep-flaps", o->sweep_flaps, "flap budget of a sweep run")->capture_default_str();
   cmd->add_option("--sweep-task", o->sweep_task, "task the sweep tunes on")->capture_default_str();
-  cmd->add_option("--sweep-from", o->sweep_from, "comma list of sweep.csv files: use the best settings they found (no new sweep)");
+  cmd->add_option("--sweep-from", o->sweep_from,
+                  "comma list of sweep.csv files: use the best settings they found (no new sweep)");
   cmd->add_option("--grid-centre", o->grid_centre, "multiply every sweep setting's scales (an extended sweep)")
       ->capture_default_str();
   cmd->add_flag("--sweep-only", o->sweep_only, "stop after the sweep (sweep.csv)");

@@ -6,13 +6,14 @@
 #include <ctime>
 #include <memory>
 
-#include "commands.hpp"
 #include "heave/bench/yardsticks.hpp"
-#include "heave/simrig/session_rig.hpp"
+#include "heave/learning/weight_perturbation.hpp"
 #include "heave/session/plot.hpp"
 #include "heave/session/progress.hpp"
 #include "heave/session/run_directory.hpp"
-#include "heave/learning/weight_perturbation.hpp"
+#include "heave/simrig/session_rig.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -81,7 +82,8 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   }
   dir->set_durable(false);
   std::FILE* info = o.json ? stderr : stdout;
-  std::fprintf(info, "heave demo: %s wing from a %s, %d flaps, seed %llu -> %s\n"
+  std::fprintf(info,
+               "heave demo: %s wing from a %s, %d flaps, seed %llu -> %s\n"
                "  plant + emulated CAN devices + firmware core (RigCore, lockstep) + learner, one process\n",
                o.wing.c_str(), o.start.c_str(), o.flaps, static_cast<unsigned long long>(o.seed), out.c_str());
   session::ProgressPrinter printer(stderr, session::is_terminal(stderr), 100, false);
@@ -112,28 +114,30 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   }
   const bool ok = in_time && s.phase() == session::Session::Phase::Done;
   if (o.json) {
-    std::printf("{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"seed\": %llu, "
-                "\"flaps\": %lld, \"trials\": %lld, "
-                "\"ok\": %s, \"outcome\": \"%s\", \"initial_reward\": %.9g, \"final_reward\": %.9g, "
-                "\"final_knots\": [%s], \"distance_to_triangle\": %.6g, \"distance_from_start\": %.6g, "
-                "\"start_distance_to_triangle\": %.6g, \"sim_time_s\": %.3f, \"wall_time_s\": %.3f, \"run_dir\": \"%s\"}\n",
-                o.wing.c_str(), o.start.c_str(), o.baseline.c_str(), o.sigma, static_cast<unsigned long long>(o.seed),
-                static_cast<long long>(s.progress().flaps), static_cast<long long>(s.progress().trials),
-                ok ? "true" : "false", s.outcome().c_str(), r0, rf, knots_text(wf, ", ").c_str(), d_tri, d_start, d0_tri,
-                rig.sim_time_s(), wall_s, dir->path().c_str());
+    std::printf(
+        "{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"seed\": %llu, "
+        "\"flaps\": %lld, \"trials\": %lld, "
+        "\"ok\": %s, \"outcome\": \"%s\", \"initial_reward\": %.9g, \"final_reward\": %.9g, "
+        "\"final_knots\": [%s], \"distance_to_triangle\": %.6g, \"distance_from_start\": %.6g, "
+        "\"start_distance_to_triangle\": %.6g, \"sim_time_s\": %.3f, \"wall_time_s\": %.3f, \"run_dir\": \"%s\"}\n",
+        o.wing.c_str(), o.start.c_str(), o.baseline.c_str(), o.sigma, static_cast<unsigned long long>(o.seed),
+        static_cast<long long>(s.progress().flaps), static_cast<long long>(s.progress().trials), ok ? "true" : "false",
+        s.outcome().c_str(), r0, rf, knots_text(wf, ", ").c_str(), d_tri, d_start, d0_tri, rig.sim_time_s(), wall_s,
+        dir->path().c_str());
   } else {
-    std::printf("\nsummary (rewards noise-free, z prescribed, steady state)\n"
-                "  outcome              %s%s\n"
-                "  flaps / trials       %lld / %lld in %.0f s simulated, %.1f s wall\n"
-                "  initial reward       %.4f  (%s)\n"
-                "  final reward         %.4f  (mean policy, %+.1f %%)\n"
-                "  final knots          %s  (peak-normalised)\n"
-                "  distance to triangle %.4f  (start: %.4f)\n"
-                "  distance from start  %.4f\n"
-                "  run directory        %s\n",
-                s.outcome().c_str(), ok ? "" : "  [FAILED]", static_cast<long long>(s.progress().flaps),
-                static_cast<long long>(s.progress().trials), rig.sim_time_s(), wall_s, r0, o.start.c_str(), rf,
-                100.0 * (rf - r0) / r0, knots_text(wf, " ").c_str(), d_tri, d0_tri, d_start, dir->path().c_str());
+    std::printf(
+        "\nsummary (rewards noise-free, z prescribed, steady state)\n"
+        "  outcome              %s%s\n"
+        "  flaps / trials       %lld / %lld in %.0f s simulated, %.1f s wall\n"
+        "  initial reward       %.4f  (%s)\n"
+        "  final reward         %.4f  (mean policy, %+.1f %%)\n"
+        "  final knots          %s  (peak-normalised)\n"
+        "  distance to triangle %.4f  (start: %.4f)\n"
+        "  distance from start  %.4f\n"
+        "  run directory        %s\n",
+        s.outcome().c_str(), ok ? "" : "  [FAILED]", static_cast<long long>(s.progress().flaps),
+        static_cast<long long>(s.progress().trials), rig.sim_time_s(), wall_s, r0, o.start.c_str(), rf,
+        100.0 * (rf - r0) / r0, knots_text(wf, " ").c_str(), d_tri, d0_tri, d_start, dir->path().c_str());
     for (const auto& p : pngs) std::printf("  plot                 %s\n", p.c_str());
   }
   if (!plot_error.empty()) std::fprintf(stderr, "heave demo: no plots: %s\n", plot_error.c_str());

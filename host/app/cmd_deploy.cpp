@@ -2,8 +2,6 @@
 // heave-deploy (scripts/deploy.sh) uses it before installing, to refuse while the rig is RUNNING,
 // and after, to confirm the new version came up. Exit 0: a status was heard (and matched
 // --expect-version); 4: none within --timeout; 1: LCM could not be opened; bad options: CLI11 usage exit.
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -12,10 +10,13 @@
 #include <string>
 #include <utility>
 
-#include "commands.hpp"
-#include "heave/status_t.hpp"
-#include "heave/common/lcm_subscribe.hpp"
+#include <lcm/lcm-cpp.hpp>
+
 #include "heave/common/error.hpp"
+#include "heave/common/lcm_subscribe.hpp"
+#include "heave/status_t.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -29,14 +30,22 @@ struct RigStatusOptions {
 
 const char* state_name(int state) {
   switch (state) {
-    case status_t::IDLE: return "IDLE";
-    case status_t::CENTERING: return "CENTERING";
-    case status_t::READY: return "READY";
-    case status_t::RUNNING: return "RUNNING";
-    case status_t::STOPPING: return "STOPPING";
-    case status_t::FAULT: return "FAULT";
-    case status_t::ESTOP: return "ESTOP";
-    default: return "UNKNOWN";
+    case status_t::IDLE:
+      return "IDLE";
+    case status_t::CENTERING:
+      return "CENTERING";
+    case status_t::READY:
+      return "READY";
+    case status_t::RUNNING:
+      return "RUNNING";
+    case status_t::STOPPING:
+      return "STOPPING";
+    case status_t::FAULT:
+      return "FAULT";
+    case status_t::ESTOP:
+      return "ESTOP";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -76,7 +85,8 @@ std::optional<status_t> wait_for_status(const RigStatusOptions& o) {
   lcm::Subscription* sub = heave::lcm_subscribe<&StatusCatcher::on_status>(lcm, o.channel, &catcher);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.timeout_s);
   while (!catcher.heard()) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     if (lcm.handleTimeout(static_cast<int>(left.count())) < 0) throw heave::Error("LCM receive failed");
   }

@@ -6,8 +6,9 @@
 #include <memory>
 #include <string>
 
-#include "commands.hpp"
 #include "heave/bench/evaluate_service.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -56,7 +57,8 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--noise", o->noise, "noise level: 0 = none, 1 = default")->capture_default_str();
   cmd->add_option("--trace", o->trace, "CSV of the reported mean's noise-free reward / optimum against flaps");
   cmd->add_option("--trace-every", o->trace_every, "flaps between trace points")->capture_default_str();
-  cmd->add_option("--optimum", o->optimum, "the trace's 100 % (default: the noise-free optimum, found by NLopt at start)");
+  cmd->add_option("--optimum", o->optimum,
+                  "the trace's 100 % (default: the noise-free optimum, found by NLopt at start)");
   cmd->callback([o, &exit_code] { run_evaluate(*o, exit_code); });
 }
 

@@ -5,11 +5,12 @@
 #include <filesystem>
 #include <memory>
 
-#include "commands.hpp"
 #include "heave/auth/auth.hpp"
 #include "heave/session/lcm_session.hpp"
 #include "heave/session/progress.hpp"
 #include "heave/session/run_directory.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -51,7 +52,8 @@ void run_learn(const LearnOptions& o, int& exit_code) {
       if (o.flaps > 0) cfg.stop.max_flaps = o.flaps;
       if (cfg.run_id == 0) cfg.run_id = now_utime();
       namespace fs = std::filesystem;  // a relative key_file is next to the config, like the rig's
-      if (!o.key_file.empty()) cfg.link.key_file = fs::absolute(o.key_file).string();
+      if (!o.key_file.empty())
+        cfg.link.key_file = fs::absolute(o.key_file).string();
       else if (!cfg.link.key_file.empty())
         cfg.link.key_file = (fs::absolute(o.config_path).parent_path() / cfg.link.key_file).string();
       check_key_file(cfg.link.key_file);  // a bad key stops here, before the run directory exists
@@ -77,12 +79,14 @@ void run_learn(const LearnOptions& o, int& exit_code) {
   const auto result = run_over_lcm(
       url, cfg.link,
       [&](RigPort& port) {
-        return resuming ? Session::resume(*dir, port, &printer) : std::make_unique<Session>(cfg, dir.get(), port, &printer);
+        return resuming ? Session::resume(*dir, port, &printer)
+                        : std::make_unique<Session>(cfg, dir.get(), port, &printer);
       },
       g_interrupted);
   printer.finish();
   std::printf("heave learn: %s: %s\n", result.ok ? "finished" : "FAILED", result.outcome.c_str());
-  if (result.malformed_messages > 0) std::printf("heave learn: %ld malformed messages ignored\n", result.malformed_messages);
+  if (result.malformed_messages > 0)
+    std::printf("heave learn: %ld malformed messages ignored\n", result.malformed_messages);
   exit_code = result.ok ? 0 : 1;
 }
 

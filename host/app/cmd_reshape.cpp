@@ -5,8 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "commands.hpp"
 #include "heave/learning/reshape.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -30,12 +31,13 @@ void print(const learning::ReshapeResult& r, bool json) {
     for (Eigen::Index i = 0; i < n; ++i) std::printf("%s%.17g", i ? ", " : "", r.variances[i]);
     std::printf("], \"sigmas\": [");
     for (Eigen::Index i = 0; i < n; ++i) std::printf("%s%.17g", i ? ", " : "", std::sqrt(r.variances[i]));
-    std::printf("], \"snr_before\": %.17g, \"snr_after\": %.17g, \"evaluations\": %d, \"optimised\": %s}\n", r.snr_before,
-                r.snr_after, r.evaluations, r.optimised ? "true" : "false");
+    std::printf("], \"snr_before\": %.17g, \"snr_after\": %.17g, \"evaluations\": %d, \"optimised\": %s}\n",
+                r.snr_before, r.snr_after, r.evaluations, r.optimised ? "true" : "false");
     return;
   }
   std::printf("axis  sigma          sigma^2\n");
-  for (Eigen::Index i = 0; i < n; ++i) std::printf("%4ld  %-13.6g  %.6g\n", static_cast<long>(i), std::sqrt(r.variances[i]), r.variances[i]);
+  for (Eigen::Index i = 0; i < n; ++i)
+    std::printf("%4ld  %-13.6g  %.6g\n", static_cast<long>(i), std::sqrt(r.variances[i]), r.variances[i]);
   std::printf("snr_before  %.6g   (isotropic, eq. 4.16)\nsnr_after   %.6g\nevaluations %d\n", r.snr_before, r.snr_after,
               r.evaluations);
 }
@@ -44,7 +46,8 @@ void print(const learning::ReshapeResult& r, bool json) {
 
 void add_reshape_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<ReshapeCliOptions>();
-  CLI::App* cmd = app.add_subcommand("reshape", "SNR-maximising sampling variances for a gradient (thesis eq. 4.16, SLSQP)");
+  CLI::App* cmd =
+      app.add_subcommand("reshape", "SNR-maximising sampling variances for a gradient (thesis eq. 4.16, SLSQP)");
   cmd->add_option("--grad", opt->grad, "gradient estimate g1,..,gN")->required();
   cmd->add_option("--total-variance", opt->total_variance, "C = sum of sigma_i^2 (> 0)")->required();
   cmd->add_option("--floor", opt->floor, "lower bound on each sigma_i^2 (>= 0, N*floor <= C)")->capture_default_str();

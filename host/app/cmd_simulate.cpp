@@ -6,12 +6,13 @@
 #include <memory>
 #include <string>
 
-#include "commands.hpp"
 #include "heave/common/waveform.hpp"
+#include "heave/rig/config.hpp"
 #include "heave/sim/plant.hpp"
 #include "heave/sim/prescribed_run.hpp"
-#include "heave/rig/config.hpp"
 #include "heave/simrig/closed_loop.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 
@@ -64,9 +65,10 @@ void check(const SimulateOptions& o, const Waveform& w) {
 
 void print(const sim::FlapRecord& r, bool json) {
   if (json) {
-    std::printf("{\"flap\": %d, \"reward\": %.17g, \"distance_m\": %.17g, \"work_J\": %.17g, "
-                "\"mean_speed_mps\": %.17g, \"reynolds\": %.17g, \"flags\": %u}\n",
-                r.flap, r.reward, r.distance_m, r.work_J, r.mean_speed_mps, r.reynolds, r.flags);
+    std::printf(
+        "{\"flap\": %d, \"reward\": %.17g, \"distance_m\": %.17g, \"work_J\": %.17g, "
+        "\"mean_speed_mps\": %.17g, \"reynolds\": %.17g, \"flags\": %u}\n",
+        r.flap, r.reward, r.distance_m, r.work_J, r.mean_speed_mps, r.reynolds, r.flags);
   } else {
     std::printf("%6d %12.6g %12.6g %12.6g %14.6g %10.1f %5u\n", r.flap, r.reward, r.distance_m, r.work_J,
                 r.mean_speed_mps, r.reynolds, r.flags);
@@ -88,8 +90,9 @@ void run(const SimulateOptions& o) {
     const rig::RigConfig rig_cfg = o.rig_config.empty() ? rig::RigConfig{} : rig::load_config(o.rig_config);
     records = simrig::run_closed_loop(config, rig_cfg, w, o.flaps, o.warmup_flaps, o.kick_radps);
   }
-  if (!o.json) std::printf("%6s %12s %12s %12s %14s %10s %5s\n", "flap", "reward", "distance_m", "work_J",
-                           "mean_speed_mps", "reynolds", "flags");
+  if (!o.json)
+    std::printf("%6s %12s %12s %12s %14s %10s %5s\n", "flap", "reward", "distance_m", "work_J", "mean_speed_mps",
+                "reynolds", "flags");
   for (const auto& r : records) print(r, o.json);
 }
 

@@ -7,11 +7,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "commands.hpp"
 #include "heave/learning/gaussian_sampler.hpp"
 #include "heave/learning/reshape.hpp"
 #include "heave/learning/shell_sampler.hpp"
 #include "heave/learning/snr.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -53,7 +54,8 @@ void run_closed(const ClosedOptions& o) {
       throw UsageError("--sigma has " + std::to_string(sig->size()) + " values but --grad has " +
                        std::to_string(grad->size()) + " (need one each)");
     if (n != 0 && n != static_cast<std::size_t>(sig->size()))
-      throw UsageError("--n " + std::to_string(n) + " disagrees with the " + std::to_string(sig->size()) + " values of --sigma");
+      throw UsageError("--n " + std::to_string(n) + " disagrees with the " + std::to_string(sig->size()) +
+                       " values of --sigma");
     n = static_cast<std::size_t>(sig->size());
     if ((sig->array() < 0.0).any()) throw UsageError("--sigma: every value must be >= 0");
     if (grad->squaredNorm() == 0.0) throw UsageError("--grad: the gradient is zero (no direction to project on)");
@@ -106,7 +108,8 @@ void run_mc(const McOptions& o) {
   Eigen::VectorXd diag = Eigen::VectorXd::Ones(n);
   if (!o.diag.empty()) {
     diag = to_vector(parse_list(o.diag, "--diag"));
-    if (diag.size() != n) throw UsageError("--diag: got " + std::to_string(diag.size()) + " values, expected --n = " + std::to_string(o.n));
+    if (diag.size() != n)
+      throw UsageError("--diag: got " + std::to_string(diag.size()) + " values, expected --n = " + std::to_string(o.n));
     if ((diag.array() <= 0.0).any()) throw UsageError("--diag: the bowl's curvatures must be > 0");
   }
   // J(w) = wᵀ diag(a) w, evaluated at w = 1 where the gradient is 2a.
@@ -121,15 +124,17 @@ void run_mc(const McOptions& o) {
   // The linearised closed form for the sampler's Gaussian (exact for gaussian/reshaped at small σ).
   const double closed = snr::anisotropic_noisy(sampler->sigmas(), grad, o.noise * o.noise);
   if (o.json) {
-    std::printf("{\"sampler\": \"%s\", \"n\": %zu, \"samples\": %zu, \"snr\": %.17g, \"standard_error\": %.17g, "
-                "\"signal_power\": %.17g, \"noise_power\": %.17g, \"closed_form\": %.17g}\n",
-                o.sampler.c_str(), o.n, r.samples, r.snr, r.standard_error, r.signal_power, r.noise_power, closed);
+    std::printf(
+        "{\"sampler\": \"%s\", \"n\": %zu, \"samples\": %zu, \"snr\": %.17g, \"standard_error\": %.17g, "
+        "\"signal_power\": %.17g, \"noise_power\": %.17g, \"closed_form\": %.17g}\n",
+        o.sampler.c_str(), o.n, r.samples, r.snr, r.standard_error, r.signal_power, r.noise_power, closed);
     return;
   }
-  std::printf("sampler        %s\nN              %zu\nsamples        %zu\nsnr            %.6g +- %.2g (1 SE)\n"
-              "closed form    %.6g   (linearised %s, eqs. 4.16 + A.24)\n",
-              o.sampler.c_str(), o.n, r.samples, r.snr, r.standard_error, closed,
-              o.sampler == "shell" ? "Gaussian twin of the shell, E|z| = radius" : "Gaussian");
+  std::printf(
+      "sampler        %s\nN              %zu\nsamples        %zu\nsnr            %.6g +- %.2g (1 SE)\n"
+      "closed form    %.6g   (linearised %s, eqs. 4.16 + A.24)\n",
+      o.sampler.c_str(), o.n, r.samples, r.snr, r.standard_error, closed,
+      o.sampler == "shell" ? "Gaussian twin of the shell, E|z| = radius" : "Gaussian");
 }
 
 }  // namespace
@@ -150,7 +155,9 @@ void add_snr_command(CLI::App& app, int& exit_code) {
   });
   auto mo = std::make_shared<McOptions>();
   CLI::App* mc = cmd->add_subcommand("mc", "Monte Carlo estimate of eqs. 4.4/4.5 on J = w'diag(a)w at w = 1");
-  mc->add_option("--sampler", mo->sampler, "gaussian | shell | reshaped (eq. 4.16 at the true gradient, floor 5 % of sigma^2)")->capture_default_str();
+  mc->add_option("--sampler", mo->sampler,
+                 "gaussian | shell | reshaped (eq. 4.16 at the true gradient, floor 5 % of sigma^2)")
+      ->capture_default_str();
   mc->add_option("--cost", mo->cost, "quadratic")->capture_default_str();
   mc->add_option("--n", mo->n, "number of parameters N (>= 2)")->required();
   mc->add_option("--sigma", mo->sigma, "sigma of the (matching) isotropic Gaussian")->capture_default_str();

@@ -4,8 +4,9 @@
 #include <memory>
 #include <optional>
 
-#include "commands.hpp"
 #include "heave/common/waveform.hpp"
+
+#include "commands.hpp"
 
 namespace heave::cli {
 namespace {
@@ -82,7 +83,10 @@ void add_waveform_command(CLI::App& app, int& exit_code) {
     }
     const Waveform w(p, opt->period_s, opt->amplitude_m);
     const auto violations = w.validate(opt->limits);
-    if (opt->json) print_json(w, violations); else print_text(w, violations);
+    if (opt->json)
+      print_json(w, violations);
+    else
+      print_text(w, violations);
     exit_code = violations.empty() ? 0 : 3;
   });
 }

@@ -93,10 +93,13 @@ int main(int argc, char** argv) {
   app.add_option("--bus", o.bus_uri, "bus URI: unix:@NAME (this process is the hub) or socketcan:IFNAME")->required();
   app.add_option("--wing", o.wing, "rigid | rubber | pitching")->capture_default_str();
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
-  app.add_option("--noise", o.noise, "noise level: 0 = none, 1 = default turbulence and sensor noise")->capture_default_str();
+  app.add_option("--noise", o.noise, "noise level: 0 = none, 1 = default turbulence and sensor noise")
+      ->capture_default_str();
   app.add_option("--fault", o.fault,
                  "faults: drop=F,silence=linear|rotary|loadcell|drive,encoder-jump=T:COUNTS,overrange=T,drive-fault=T");
-  app.add_option("--kick", o.kick_radps, "wing spin at t = 0 and whenever flapping starts with the wing still [rad/s] (the symmetric rigid wing needs one)")
+  app.add_option("--kick", o.kick_radps,
+                 "wing spin at t = 0 and whenever flapping starts with the wing still [rad/s] (the symmetric rigid "
+                 "wing needs one)")
       ->capture_default_str();
   app.add_option("--duration", o.duration_s, "stop after this much simulated time [s] (0 = until signalled)")
       ->capture_default_str();

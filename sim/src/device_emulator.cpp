@@ -1,8 +1,9 @@
 // The four CAN devices on a Plant, in lockstep with the rig's SYNC (see the header's contract).
 #include "heave/sim/device_emulator.hpp"
-#include "heave/common/splitmix64.hpp"
 
 #include <cmath>
+
+#include "heave/common/splitmix64.hpp"
 
 namespace heave::sim {
 
@@ -14,8 +15,7 @@ constexpr std::uint16_t kDriveFaultCode = 0x2310;  // the drive's own code for t
 constexpr Node kDevices[] = {Node::LinearEncoder, Node::RotaryEncoder, Node::LoadCell, Node::Drive};
 }  // namespace
 
-DeviceEmulator::DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults,
-                               std::uint64_t seed) noexcept
+DeviceEmulator::DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults, std::uint64_t seed) noexcept
     : plant_(plant), bus_(bus), faults_(faults), rng_(splitmix64_hash(seed ^ 0xD1CEull)) {}
 
 bool DeviceEmulator::drop_draw() noexcept {
@@ -26,7 +26,10 @@ bool DeviceEmulator::drop_draw() noexcept {
 
 void DeviceEmulator::send(Node from, const can_frame& frame) noexcept {
   if (faults_.silent && *faults_.silent == from) return;
-  if (drop_draw()) { ++stats_.frames_dropped; return; }
+  if (drop_draw()) {
+    ++stats_.frames_dropped;
+    return;
+  }
   if (pending_count_ == pending_.size()) flush();
   pending_[pending_count_++] = frame;
 }

@@ -17,8 +17,8 @@ double parse_number(std::string_view item, std::string_view text) {
   const auto* end = text.data() + text.size();
   const auto res = std::from_chars(text.data(), end, v);
   if (res.ec != std::errc{} || res.ptr != end || !(v == v))
-    throw std::invalid_argument("--fault: '" + std::string(item) + "': '" + std::string(text) +
-                                "' is not a number; " + kForms);
+    throw std::invalid_argument("--fault: '" + std::string(item) + "': '" + std::string(text) + "' is not a number; " +
+                                kForms);
   return v;
 }
 

@@ -9,11 +9,13 @@
 // with v_n, v_t the components normal and tangential to the plate. See docs/sim.md.
 #include "heave/sim/plant.hpp"
 
-#include <Eigen/Core>
 #include <cmath>
 
-#include "hydrodynamics.hpp"
+#include <Eigen/Core>
+
 #include "heave/common/splitmix64.hpp"
+
+#include "hydrodynamics.hpp"
 
 namespace heave::sim {
 
@@ -46,15 +48,14 @@ Plant::Plant(const PlantConfig& config) noexcept : config_(config) {
   const double rho = config_.water_density_kgpm3;
   const double wetted = 2.0 * (half - hub);
   added_mass_kg_ = w.added_mass_coeff * rho * kPi * w.chord_m * w.chord_m / 4.0 * wetted;
-  yaw_inertia_ = w.yaw_inertia_kgm2 > 0.0 ? w.yaw_inertia_kgm2
-                                           : w.mass_kg * w.span_m * w.span_m / 12.0 + 2.0e-3;  // + mount
+  yaw_inertia_ =
+      w.yaw_inertia_kgm2 > 0.0 ? w.yaw_inertia_kgm2 : w.mass_kg * w.span_m * w.span_m / 12.0 + 2.0e-3;  // + mount
   inv_yaw_inertia_ = 1.0 / yaw_inertia_;
   drag_sqrt_coeff_ = 2.0 * 1.328 * std::sqrt(config_.kinematic_viscosity_m2ps / w.chord_m);
   drag_linear_coeff_ = 2.0 * 2.326 * config_.kinematic_viscosity_m2ps / w.chord_m;
   reynolds_per_mps_ = w.chord_m / config_.kinematic_viscosity_m2ps;
   table_ = &detail::normal_force_table();
-  pitch_inertia_ = w.pitch_plate_inertia_kgm2 +
-                   9.0 / 128.0 * kPi * rho * std::pow(w.chord_m, 4) * wetted;
+  pitch_inertia_ = w.pitch_plate_inertia_kgm2 + 9.0 / 128.0 * kPi * rho * std::pow(w.chord_m, 4) * wetted;
   pitch_mass_kg_ = w.pitching ? w.mass_kg - kPitchMountMass_kg + added_mass_kg_ : 0.0;
   std::uint64_t s = config_.seed;
   for (auto& r : rng_) r = splitmix64(s);
@@ -68,15 +69,22 @@ Plant::Plant(const PlantConfig& config) noexcept : config_(config) {
 double Plant::next_uniform() noexcept {  // xoshiro256**, in (0, 1)
   const std::uint64_t result = rotl(rng_[1] * 5, 7) * 9;
   const std::uint64_t t = rng_[1] << 17;
-  rng_[2] ^= rng_[0]; rng_[3] ^= rng_[1]; rng_[1] ^= rng_[2]; rng_[0] ^= rng_[3];
-  rng_[2] ^= t; rng_[3] = rotl(rng_[3], 45);
+  rng_[2] ^= rng_[0];
+  rng_[3] ^= rng_[1];
+  rng_[1] ^= rng_[2];
+  rng_[0] ^= rng_[3];
+  rng_[2] ^= t;
+  rng_[3] = rotl(rng_[3], 45);
   return open_unit_interval(result);
 }
 
 // Marsaglia's polar method with the spare kept: a point uniform in the unit disc (π/4 of the draws
 // land in it) gives two normals for one log, one root and one division, without Box-Muller's sincos.
 double Plant::gaussian() noexcept {
-  if (has_spare_) { has_spare_ = false; return spare_; }
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
   double x = 0.0, y = 0.0, s = 1.0;
   while (s >= 1.0) {  // next_uniform() is in (0, 1), so s > 0
     x = 2.0 * next_uniform() - 1.0;
@@ -91,7 +99,10 @@ double Plant::gaussian() noexcept {
 
 void Plant::advance_turbulence(double dt) noexcept {
   const double level = config_.noise_level * config_.turbulence_rel;
-  if (!(level > 0.0) || !(config_.turbulence_corr_s > 0.0)) { turb_ = 0.0; return; }
+  if (!(level > 0.0) || !(config_.turbulence_corr_s > 0.0)) {
+    turb_ = 0.0;
+    return;
+  }
   if (dt != ou_dt_) {  // the step is fixed in practice: the exp is taken once
     ou_dt_ = dt;
     ou_decay_ = std::exp(-dt / config_.turbulence_corr_s);
@@ -102,7 +113,7 @@ void Plant::advance_turbulence(double dt) noexcept {
 
 namespace {
 using Col = Eigen::Array<double, Plant::kStrips, 1>;  // one entry per strip
-constexpr double kIdleSpeed_mps = 1e-9;                // a strip this slow carries no load
+constexpr double kIdleSpeed_mps = 1e-9;               // a strip this slow carries no load
 EIGEN_ALWAYS_INLINE Eigen::Map<Col> as_col(std::array<double, Plant::kStrips>& a) noexcept {
   return Eigen::Map<Col>(a.data());
 }
@@ -148,7 +159,7 @@ EIGEN_ALWAYS_INLINE Col lookup(const detail::NormalForceTable& table, const Col&
 }  // namespace
 
 struct Plant::StripVelocity {
-  Col vn, vt, speed, speed2;            // v_n (up +), v_t (toward the leading edge), |v|, |v|^2
+  Col vn, vt, speed, speed2;  // v_n (up +), v_t (toward the leading edge), |v|, |v|^2
 };
 
 // Loads of one half-span doubled. `w_heave` is the heave velocity; the wake states advance by dt.
@@ -273,8 +284,8 @@ void Plant::advance_rotation(const FluidLoads& f, double dt) noexcept {
   } else {
     rate -= sign(rate) * coulomb;
   }
-  friction_torque_ = config_.slip_ring_friction_Nm * (rate != 0.0 ? 1.0 : 0.0) +
-                     config_.bearing_viscous_Nmsprad * std::abs(rate);
+  friction_torque_ =
+      config_.slip_ring_friction_Nm * (rate != 0.0 ? 1.0 : 0.0) + config_.bearing_viscous_Nmsprad * std::abs(rate);
   theta_ += 0.5 * (thetadot_ + rate) * dt;
   thetadot_ = rate;
 }

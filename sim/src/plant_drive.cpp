@@ -3,6 +3,7 @@
 
 #include "heave/common/can_frames.hpp"
 #include "heave/sim/plant.hpp"
+
 #include "hydrodynamics.hpp"
 
 namespace heave::sim {
@@ -53,7 +54,10 @@ void Plant::step_torque(double motor_torque_Nm, double dt_s) noexcept {
     phidot_ += h * phiddot;
     phi_ += h * phidot_;
   }
-  if (!std::isfinite(phi_) || !std::isfinite(phidot_)) { phi_ = 0.0; phidot_ = 0.0; }
+  if (!std::isfinite(phi_) || !std::isfinite(phidot_)) {
+    phi_ = 0.0;
+    phidot_ = 0.0;
+  }
   z_ = R * std::sin(phi_);
   finish_step(f, R * std::cos(phi_) * phidot_, zddot, dt_s);
 }
@@ -87,8 +91,8 @@ void Plant::finish_step(const FluidLoads& f, double zdot, double zddot, double d
 
 Sensors Plant::sense() noexcept {
   Sensors s;
-  s.linear_counts = config_.linear_encoder_zero_counts +
-                    static_cast<std::int32_t>(std::lround(z_ / rig_spec::kLinearEncoderCountM));
+  s.linear_counts =
+      config_.linear_encoder_zero_counts + static_cast<std::int32_t>(std::lround(z_ / rig_spec::kLinearEncoderCountM));
   const double revs = theta_ / kTwoPi;
   s.rotary_counts = static_cast<std::int32_t>(std::lround(revs * double(rig_spec::kRotaryCountsPerRev)));
   const double index_revs = std::floor((theta_ - config_.rotary_index_angle_rad) / kTwoPi);

@@ -15,9 +15,12 @@ std::optional<Wing> parse_wing(std::string_view name) {
 
 std::string_view wing_name(Wing wing) {
   switch (wing) {
-    case Wing::Rigid: return "rigid";
-    case Wing::Rubber: return "rubber";
-    case Wing::Pitching: return "pitching";
+    case Wing::Rigid:
+      return "rigid";
+    case Wing::Rubber:
+      return "rubber";
+    case Wing::Pitching:
+      return "pitching";
   }
   return "rigid";
 }

@@ -4,8 +4,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "heave/simrig/sim_rig.hpp"
 #include "heave/common/error.hpp"
+#include "heave/simrig/sim_rig.hpp"
 
 namespace heave::simrig {
 namespace {
@@ -13,7 +13,7 @@ namespace {
 [[noreturn]] void fail(SimRig& rig, const std::string& what) {
   const heave::status_t st = rig.core().status_snapshot();
   throw heave::Error(what + " (rig state " + std::to_string(int(rig.state())) +
-                           (st.fault_message.empty() ? std::string() : ": " + st.fault_message) + ")");
+                     (st.fault_message.empty() ? std::string() : ": " + st.fault_message) + ")");
 }
 
 void submit(SimRig& rig, const Waveform& w, std::int64_t seq) {

@@ -2,15 +2,17 @@
 // sign/check_tag on the real LCM messages (every way a tag can be wrong is named).
 #include "heave/auth/auth.hpp"
 
-#include <gtest/gtest.h>
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
 #include <sys/stat.h>
 
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
+
+#include "heave/command_t.hpp"
+#include "heave/policy_t.hpp"
 
 namespace heave::auth {
 namespace {

@@ -1,5 +1,6 @@
 // The bus backends behind open_bus(): inproc:, unix:@ (client + UnixBusHub), socketcan:.
-#include <gtest/gtest.h>
+#include "heave/common/can_bus.hpp"
+
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -12,7 +13,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "heave/common/can_bus.hpp"
+#include <gtest/gtest.h>
+
 #include "heave/common/can_bus_hub.hpp"
 #include "heave/common/can_frames.hpp"
 

@@ -1,10 +1,11 @@
 #include "heave/common/can_frames.hpp"
 
-#include <gtest/gtest.h>
 #include <linux/can/error.h>
 
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace heave::can {
 namespace {

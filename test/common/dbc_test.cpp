@@ -1,15 +1,15 @@
 // Keeps common/heave.dbc honest: every message the codec encodes is decoded here from the DBC's own
 // BO_/SG_ definitions (a minimal reader of the subset the file uses) and must give the same values.
-#include "heave/common/can_frames.hpp"
-
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <sstream>
 #include <string>
+
+#include <gtest/gtest.h>
+
+#include "heave/common/can_frames.hpp"
 
 namespace heave::can {
 namespace {

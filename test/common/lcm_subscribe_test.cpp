@@ -3,11 +3,12 @@
 // LCM library, no network); the handlers sit in a polymorphic class, the case that crashed.
 #include "heave/common/lcm_subscribe.hpp"
 
-#include <gtest/gtest.h>
-#include <heave/status_t.hpp>
-
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
+
+#include "heave/status_t.hpp"
 
 namespace {
 
@@ -30,7 +31,8 @@ struct Sink : Listener {
 };
 
 void deliver(lcm::LCM& lcm) {
-  while (lcm.handleTimeout(0) > 0) {}
+  while (lcm.handleTimeout(0) > 0) {
+  }
 }
 
 TEST(LcmSubscribe, RawAndDecodedHandlersGetTheirChannelsMessages) {

@@ -1,12 +1,12 @@
+#include <vector>
+
 #include <gtest/gtest.h>
 
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/raw_sample_t.hpp>
-#include <heave/status_t.hpp>
-#include <heave/trial_t.hpp>
-
-#include <vector>
+#include "heave/command_t.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/raw_sample_t.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 namespace {
 
@@ -52,7 +52,11 @@ TEST(LcmTypes, PolicyRoundTrip) {
 
 TEST(LcmTypes, CommandTrialStatusRawRoundTrip) {
   heave::command_t c;
-  c.utime = 1; c.run_id = 2; c.seq = 3; c.command = heave::command_t::ESTOP; c.tag_length = 0;
+  c.utime = 1;
+  c.run_id = 2;
+  c.seq = 3;
+  c.command = heave::command_t::ESTOP;
+  c.tag_length = 0;
   auto cb = encode(c);
   heave::command_t c2;
   ASSERT_GT(c2.decode(cb.data(), 0, cb.size()), 0);
@@ -60,7 +64,12 @@ TEST(LcmTypes, CommandTrialStatusRawRoundTrip) {
   expect_rejects_corruption(c);
 
   heave::trial_t t{};
-  t.utime = 5; t.trial_index = 9; t.policy_seq = 11; t.reward = 1.5; t.distance_m = 0.3; t.work_J = 0.02;
+  t.utime = 5;
+  t.trial_index = 9;
+  t.policy_seq = 11;
+  t.reward = 1.5;
+  t.distance_m = 0.3;
+  t.work_J = 0.02;
   t.flags = int32_t{heave::trial_t::POLICY_CHANGED} | int32_t{heave::trial_t::SATURATED};
   auto tb = encode(t);
   heave::trial_t t2;
@@ -70,7 +79,10 @@ TEST(LcmTypes, CommandTrialStatusRawRoundTrip) {
   expect_rejects_corruption(t);
 
   heave::status_t s{};
-  s.state = heave::status_t::RUNNING; s.fault_message = "none"; s.rejection = "bad knot"; s.version = "0.1.0";
+  s.state = heave::status_t::RUNNING;
+  s.fault_message = "none";
+  s.rejection = "bad knot";
+  s.version = "0.1.0";
   auto sb = encode(s);
   heave::status_t s2;
   ASSERT_GT(s2.decode(sb.data(), 0, sb.size()), 0);
@@ -78,7 +90,8 @@ TEST(LcmTypes, CommandTrialStatusRawRoundTrip) {
   expect_rejects_corruption(s);
 
   heave::raw_sample_t r{};
-  r.tick = 1000; r.z_m = 0.01;
+  r.tick = 1000;
+  r.z_m = 0.01;
   auto rb = encode(r);
   heave::raw_sample_t r2;
   ASSERT_GT(r2.decode(rb.data(), 0, rb.size()), 0);

@@ -2,13 +2,13 @@
 // adds the tag over exactly these fields), and the bytes survive LCM's encode/decode.
 #include "heave/common/messages.hpp"
 
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/common/waveform.hpp"
 

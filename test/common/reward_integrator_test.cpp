@@ -1,10 +1,10 @@
 #include "heave/common/reward_integrator.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
 #include <numbers>
+
+#include <gtest/gtest.h>
 
 namespace heave {
 namespace {

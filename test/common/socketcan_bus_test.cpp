@@ -8,13 +8,13 @@
 #include <sys/time.h>
 #include <unistd.h>
 
-#include <gtest/gtest.h>
-
 #include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+
+#include <gtest/gtest.h>
 
 #include "can_bus_internal.hpp"  // white-box: the SocketCAN backend behind open_bus()
 

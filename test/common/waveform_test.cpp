@@ -1,10 +1,10 @@
 #include "heave/common/waveform.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
 #include <numbers>
+
+#include <gtest/gtest.h>
 
 namespace heave {
 namespace {
@@ -45,7 +45,8 @@ TEST(Waveform, IsC2AcrossEveryKnotAndTheWrap) {
     const double t = i * 2.0 / 12.0;
     const auto lo = w.at(t - eps), hi = w.at(t + eps);
     EXPECT_NEAR(lo.z_m + eps * lo.zdot_mps + 0.5 * eps * eps * lo.zddot_mps2,
-                hi.z_m - eps * hi.zdot_mps + 0.5 * eps * eps * hi.zddot_mps2, 1e-9 * z_scale) << "knot " << i;
+                hi.z_m - eps * hi.zdot_mps + 0.5 * eps * eps * hi.zddot_mps2, 1e-9 * z_scale)
+        << "knot " << i;
     EXPECT_NEAR(lo.zdot_mps + eps * lo.zddot_mps2, hi.zdot_mps - eps * hi.zddot_mps2, 1e-9 * v_scale) << "knot " << i;
     // z-ddot is linear on each segment: its jump is measured against the jerk bound times eps.
     EXPECT_NEAR(lo.zddot_mps2, hi.zddot_mps2, 1e-4 * a_scale) << "knot " << i;
@@ -119,13 +120,18 @@ TEST(Waveform, EvaluationOfBadInputIsZeroNeverNaN) {
 }
 
 bool has(const std::vector<Violation>& v, const std::string& limit) {
-  for (const auto& x : v) if (x.limit == limit) return !x.message.empty();
+  for (const auto& x : v)
+    if (x.limit == limit) return !x.message.empty();
   return false;
 }
 
 TEST(Waveform, ValidationNamesEachViolatedLimit) {
   WaveformLimits lim;
-  lim.max_amplitude_m = 0.05; lim.max_speed_mps = 0.5; lim.max_accel_mps2 = 10; lim.min_period_s = 0.5; lim.max_period_s = 4;
+  lim.max_amplitude_m = 0.05;
+  lim.max_speed_mps = 0.5;
+  lim.max_accel_mps2 = 10;
+  lim.min_period_s = 0.5;
+  lim.max_period_s = 4;
   EXPECT_TRUE(Waveform::from_preset(Preset::Sine, 1.0, 0.03).validate(lim).empty());
   const double inf = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(has(Waveform({1, inf, 1, 1, 1}, 1.0, 0.03).validate(lim), "non_finite"));

@@ -3,10 +3,10 @@
 // names the source and the key.
 #include "heave/config/toml_section.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cstdint>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace heave::config {
 namespace {

@@ -9,9 +9,9 @@ if(CMAKE_CROSSCOMPILING)
                          PASS_REGULAR_EXPRESSION "^heave-rig ${PROJECT_VERSION} \\(([0-9a-f]+(-dirty)?|unknown)\\)")
   endif()
   # heave_cross_tests builds just what the cross label runs: heave-rig and the unit tests of the
-  # firmware and of common/ (the sim, host and integration suites are not rig software).
+  # firmware, of common/ and of config/ (the sim, host and integration suites are not rig software).
   set(cross_targets)
-  foreach(dir common firmware/core firmware/io)
+  foreach(dir common config firmware/core firmware/io)
     get_property(targets DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../${dir} PROPERTY BUILDSYSTEM_TARGETS)
     list(APPEND cross_targets ${targets})
   endforeach()
@@ -20,7 +20,7 @@ if(CMAKE_CROSSCOMPILING)
   endif()
   add_custom_target(heave_cross_tests DEPENDS ${cross_targets})
   # Their tests are labelled `cross` by directory, on top of each test's own labels.
-  foreach(dir common firmware/core firmware/io)
+  foreach(dir common config firmware/core firmware/io)
     set_property(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../${dir} APPEND PROPERTY LABELS cross)
   endforeach()
 else()

@@ -1,13 +1,13 @@
 // Fixture of the deploy tests: publishes HEAVE_STATUS as a rig in a given state would, so that
 // heave-deploy's refusal to deploy onto a RUNNING rig is checked without a learning run.
 //   deploy_status_publisher URL STATE VERSION SECONDS     (STATE: a status_t constant, e.g. 3)
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <thread>
+
+#include <lcm/lcm-cpp.hpp>
 
 #include "heave/status_t.hpp"
 
@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
   s.pending_seq = s.rejected_seq = -1;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[4]));
   while (std::chrono::steady_clock::now() < end) {
-    s.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                  std::chrono::system_clock::now().time_since_epoch()).count();
+    s.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+                  .count();
     ++s.ticks;
     lcm.publish("HEAVE_STATUS", &s);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));  // 20 Hz, the rig's default

@@ -8,13 +8,6 @@
 //   check-run     reads a run directory's events.lcmlog with LCM's own log reader and its CSVs:
 //                 policy seqs continuous, no trial lost or counted twice, reward improved.
 // Exit 0 when the check holds, 1 with the reason on stderr when not, 2 for bad usage.
-#include <CLI/CLI.hpp>
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/status_t.hpp>
-#include <heave/trial_t.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,12 +22,18 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
 #include <toml++/toml.h>
 
+#include "heave/command_t.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 #include "heave/common/waveform.hpp"
+#include "heave/policy_t.hpp"
 #include "heave/sim/plant.hpp"
 #include "heave/sim/prescribed_run.hpp"
-#include "heave/common/lcm_subscribe.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 namespace {
 
@@ -54,7 +53,8 @@ const char* state_name(int s) {
 int parse_state(const std::string& s) {
   for (int i = 0; i <= 6; ++i)
     if (s == state_name(i)) return i;
-  throw CLI::ValidationError("--state", "'" + s + "' (expected IDLE, CENTERING, READY, RUNNING, STOPPING, FAULT or ESTOP)");
+  throw CLI::ValidationError("--state",
+                             "'" + s + "' (expected IDLE, CENTERING, READY, RUNNING, STOPPING, FAULT or ESTOP)");
 }
 
 // A host on the rig's LCM channels: the latest status, every trial, heartbeats while waiting.
@@ -242,9 +242,8 @@ int watch(const WatchOptions& o) {
   const int want = parse_state(o.state);
   Host host(o.url);
   host.on_change = [](const status_t& a, const status_t& b) {
-    std::printf("state %s -> %s  fault %d '%s'  z %.4f m  trial_index %lld\n", state_name(a.state),
-                state_name(b.state), b.fault_code, b.fault_message.c_str(), b.z_m,
-                static_cast<long long>(b.trial_index));
+    std::printf("state %s -> %s  fault %d '%s'  z %.4f m  trial_index %lld\n", state_name(a.state), state_name(b.state),
+                b.fault_code, b.fault_message.c_str(), b.z_m, static_cast<long long>(b.trial_index));
     std::fflush(stdout);
   };
   host.until([&] { return host.statuses() > 0; }, o.timeout_s, "the rig's first HEAVE_STATUS");
@@ -262,10 +261,12 @@ int watch(const WatchOptions& o) {
         if (!holding) since = Clock::now(), holding = true;
         return std::chrono::duration<double>(Clock::now() - since).count() >= o.hold_s;
       },
-      o.timeout_s, std::string(o.state) + " with fault " + std::to_string(o.fault) + " held " + std::to_string(o.hold_s) + " s");
+      o.timeout_s,
+      std::string(o.state) + " with fault " + std::to_string(o.fault) + " held " + std::to_string(o.hold_s) + " s");
   const status_t& s = host.status();
   std::printf("held %s fault %d '%s' for %.1f s at z %.4f m, torque %.3f N m, trial_index %lld\n", o.state.c_str(),
-              s.fault_code, s.fault_message.c_str(), o.hold_s, s.z_m, s.torque_Nm, static_cast<long long>(s.trial_index));
+              s.fault_code, s.fault_message.c_str(), o.hold_s, s.z_m, s.torque_Nm,
+              static_cast<long long>(s.trial_index));
   for (const trial_t& t : host.trials())
     std::printf("trial %lld seq %lld flags %d reward %.4f\n", static_cast<long long>(t.trial_index),
                 static_cast<long long>(t.policy_seq), t.flags, t.reward);
@@ -324,7 +325,8 @@ void check_noise_free_gain(const CheckOptions& o, const std::vector<std::vector<
   } catch (const toml::parse_error& e) {
     throw Failure(o.run_dir + "/config.toml: " + std::string(e.description()));
   }
-  const double period_s = cfg["policy"]["period_s"].value_or(0.0), amplitude_m = cfg["policy"]["amplitude_m"].value_or(0.0);
+  const double period_s = cfg["policy"]["period_s"].value_or(0.0),
+               amplitude_m = cfg["policy"]["amplitude_m"].value_or(0.0);
   const toml::array* start = cfg["policy"]["params"].as_array();
   if (!start || start->size() != 5 || trial_rows.empty() || trial_rows.back().size() < 17)
     throw Failure("config.toml has no policy.params of 5, or trials.csv has no mean columns");
@@ -367,22 +369,27 @@ int check_run(const CheckOptions& o) {
   for (std::size_t i = 1; i < seqs.size(); ++i)
     if (seqs[i] != seqs[i - 1] + 1)
       throw Failure("policy seqs jump from " + std::to_string(seqs[i - 1]) + " to " + std::to_string(seqs[i]));
-  if (flaps < o.min_flaps) throw Failure("only " + std::to_string(flaps) + " flaps in the log, expected " + std::to_string(o.min_flaps));
+  if (flaps < o.min_flaps)
+    throw Failure("only " + std::to_string(flaps) + " flaps in the log, expected " + std::to_string(o.min_flaps));
   const auto flap_rows = read_csv(o.run_dir + "/flaps.csv");
   if (static_cast<long>(flap_rows.size()) != flaps)
-    throw Failure("flaps.csv has " + std::to_string(flap_rows.size()) + " rows for " + std::to_string(flaps) + " logged flaps");
+    throw Failure("flaps.csv has " + std::to_string(flap_rows.size()) + " rows for " + std::to_string(flaps) +
+                  " logged flaps");
   const auto trial_rows = read_csv(o.run_dir + "/trials.csv");
   std::set<std::string> told;
   std::vector<double> rewards;
   for (std::size_t i = 0; i < trial_rows.size(); ++i) {
     const auto& r = trial_rows[i];
-    if (r.size() < 4 || r[0] != std::to_string(i + 1)) throw Failure("trials.csv row " + std::to_string(i + 1) + " is not trial " + std::to_string(i + 1));
+    if (r.size() < 4 || r[0] != std::to_string(i + 1))
+      throw Failure("trials.csv row " + std::to_string(i + 1) + " is not trial " + std::to_string(i + 1));
     if (!told.insert(r[2]).second) throw Failure("policy seq " + r[2] + " was told to the learner twice");
     rewards.push_back(std::stod(r[3]));
   }
-  std::printf("log: %zu policies, seqs %lld..%lld continuous; %ld flaps, each once; %ld other events; "
-              "%zu trials told once each\n", seqs.size(), seqs.empty() ? 0LL : static_cast<long long>(seqs.front()),
-              seqs.empty() ? 0LL : static_cast<long long>(seqs.back()), flaps, other, rewards.size());
+  std::printf(
+      "log: %zu policies, seqs %lld..%lld continuous; %ld flaps, each once; %ld other events; "
+      "%zu trials told once each\n",
+      seqs.size(), seqs.empty() ? 0LL : static_cast<long long>(seqs.front()),
+      seqs.empty() ? 0LL : static_cast<long long>(seqs.back()), flaps, other, rewards.size());
   if (o.min_gain_pct < 0.0) return 0;
   if (rewards.size() >= 2 * o.window) {
     const std::size_t n = rewards.size(), w = o.window;
@@ -418,7 +425,8 @@ int main(int argc, char** argv) {
   auto* c = app.add_subcommand("check-run", "check a run directory's log and CSVs");
   c->add_option("run_dir", co.run_dir)->required()->check(CLI::ExistingDirectory);
   c->add_option("--min-flaps", co.min_flaps)->capture_default_str();
-  c->add_option("--window", co.window, "trials per window of the printed trial-reward comparison")->capture_default_str();
+  c->add_option("--window", co.window, "trials per window of the printed trial-reward comparison")
+      ->capture_default_str();
   c->add_option("--min-gain", co.min_gain_pct, "the final mean must beat the start by this [%], noise-free");
   c->add_option("--wing", co.wing, "the plant's wing for --min-gain")->capture_default_str();
   CLI11_PARSE(app, argc, argv);

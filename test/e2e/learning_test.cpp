@@ -2,15 +2,15 @@
 // devices + firmware core in lockstep, the session and the learner on top, one flap per trial.
 // Yardstick: the best noise-free reward the plant allows at this T and A, found offline by NLopt
 // LN_BOBYQA over the five knots (z prescribed). Numbers are printed for the report.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <vector>
 
-#include "heave/simrig/session_rig.hpp"
+#include <gtest/gtest.h>
+
 #include "heave/bench/yardsticks.hpp"
 #include "heave/common/rig_spec.hpp"
+#include "heave/simrig/session_rig.hpp"
 
 namespace heave {
 namespace {
@@ -23,7 +23,7 @@ struct Outcome {
   double final_reward = 0.0;  // noise-free reward of the final mean policy
   Waveform final_waveform;
   Waveform start_waveform;
-  int flaps_to_90 = -1;       // first evaluated trial whose mean reaches 90 % of the best
+  int flaps_to_90 = -1;  // first evaluated trial whose mean reaches 90 % of the best
 };
 
 // Watches the mean after every trial and evaluates it noise-free every kEvalEvery trials.
@@ -116,7 +116,8 @@ TEST_P(RigidLearning, ReachesNinetyPercentOfTheOptimumAndMovesTowardTheTriangle)
   int closer = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const Outcome o = learn(sim::Wing::Rigid, GetParam(), static_cast<std::uint64_t>(seed), 0.9 * best.reward);
-    const double d_tri = shape_distance(o.final_waveform, tri), d_start = shape_distance(o.final_waveform, o.start_waveform);
+    const double d_tri = shape_distance(o.final_waveform, tri),
+                 d_start = shape_distance(o.final_waveform, o.start_waveform);
     std::printf("seed %2d: final %.4f (%.1f %% of best), to-90%% %5d flaps, d(triangle) %.4f, d(start) %.4f\n", seed,
                 o.final_reward, 100.0 * o.final_reward / best.reward, o.flaps_to_90, d_tri, d_start);
     finals.push_back(o.final_reward);
@@ -151,18 +152,21 @@ TEST(PitchingLearning, EndsAtAWaveformClearlyDifferentFromTheRigidWings) {
   std::vector<Waveform> rigid, pitching;
   for (int seed = 1; seed <= kPairs; ++seed) {
     rigid.push_back(learn(sim::Wing::Rigid, Preset::Sine, static_cast<std::uint64_t>(seed), 1e9).final_waveform);
-    pitching.push_back(learn(sim::Wing::Pitching, Preset::Triangle, static_cast<std::uint64_t>(seed), 1e9).final_waveform);
+    pitching.push_back(
+        learn(sim::Wing::Pitching, Preset::Triangle, static_cast<std::uint64_t>(seed), 1e9).final_waveform);
   }
   double spread = 0.0, apart = 1e9;
   for (int i = 0; i < kPairs; ++i)
     for (int j = 0; j < kPairs; ++j) {
-      if (i < j) spread = std::max({spread, shape_distance(rigid[i], rigid[j]), shape_distance(pitching[i], pitching[j])});
+      if (i < j)
+        spread = std::max({spread, shape_distance(rigid[i], rigid[j]), shape_distance(pitching[i], pitching[j])});
       apart = std::min(apart, shape_distance(rigid[i], pitching[j]));
     }
   std::printf("pitching vs rigid: closest pair %.4f apart, largest same-wing spread %.4f\n", apart, spread);
   EXPECT_GT(apart, spread);
 
-  const Waveform tri = Waveform::from_preset(Preset::Triangle, T_r, A), sine = Waveform::from_preset(Preset::Sine, T_r, A);
+  const Waveform tri = Waveform::from_preset(Preset::Triangle, T_r, A),
+                 sine = Waveform::from_preset(Preset::Sine, T_r, A);
   auto print = [&](const char* what, int seed, const Waveform& w) {
     std::printf("seed %d %-9s knots", seed, what);
     for (double k : w.normalized_params()) std::printf(" %.3f", k);
@@ -186,11 +190,15 @@ TEST(PitchingLearning, EndsAtAWaveformClearlyDifferentFromTheRigidWings) {
   double lead_pitching = 1e9, lead_rigid = 1e9;  // smallest relative lead of the wing's own result
   for (int i = 0; i < kPairs; ++i)
     for (int j = 0; j < kPairs; ++j) {
-      lead_pitching = std::min(lead_pitching, on(sim::Wing::Pitching, pitching[j], T_p) / on(sim::Wing::Pitching, rigid[i], T_p) - 1.0);
-      lead_rigid = std::min(lead_rigid, on(sim::Wing::Rigid, rigid[i], T_r) / on(sim::Wing::Rigid, pitching[j], T_r) - 1.0);
+      lead_pitching = std::min(
+          lead_pitching, on(sim::Wing::Pitching, pitching[j], T_p) / on(sim::Wing::Pitching, rigid[i], T_p) - 1.0);
+      lead_rigid =
+          std::min(lead_rigid, on(sim::Wing::Rigid, rigid[i], T_r) / on(sim::Wing::Rigid, pitching[j], T_r) - 1.0);
     }
-  std::printf("own learned waveform ahead of the other wing's: on the pitching wing by >= %.1f %%, on the rigid wing by >= %.1f %%\n",
-              100.0 * lead_pitching, 100.0 * lead_rigid);
+  std::printf(
+      "own learned waveform ahead of the other wing's: on the pitching wing by >= %.1f %%, on the rigid wing by >= "
+      "%.1f %%\n",
+      100.0 * lead_pitching, 100.0 * lead_rigid);
   EXPECT_GT(lead_pitching, kFlapNoise);
 }
 

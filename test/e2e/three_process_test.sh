@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Three processes over the real links (issue 6): heave-sim (plant + emulated CAN devices, bus hub on
+# Three processes over the real links (docs/design.md §2.4): heave-sim (plant + emulated CAN devices, bus hub on
 # unix:@NAME), heave-rig (firmware, --clock lockstep) and heave learn (host) over LCM udpm with ttl=0,
 # inside a private network namespace of this script (lo up, 224.0.0.0/4 routed over it): no packet
 # ever reaches the machine's real interfaces.

@@ -2,16 +2,17 @@
 // command (finite, within the limit, disabled whenever the core says the drive is off).
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <functional>
-#include <heave/common/can_frames.hpp>
-#include <heave/common/waveform.hpp>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "heave/common/can_frames.hpp"
+#include "heave/common/waveform.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/rig_core.hpp"
+
 #include "rig_mock.hpp"
 
 namespace heave::rig::test {

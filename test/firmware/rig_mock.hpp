@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <cstdint>
-#include <heave/common/can_frames.hpp>
 #include <numbers>
 
+#include "heave/common/can_frames.hpp"
 #include "heave/rig/rig_core.hpp"
 
 namespace heave::rig::test {

@@ -2,17 +2,17 @@
 // the rig's LcmLink (same key, LCM's in-process memq://) accepts them; without the key or with
 // another one the rig refuses them with the reason. The session config carries key_file (the
 // path, never the key) through the run directory's config.toml.
-#include <gtest/gtest.h>
-#include "heave/auth/auth.hpp"
-#include <heave/common/waveform.hpp>
-
 #include <optional>
 #include <string>
 
-#include "heave/session/config.hpp"
-#include "heave/session/lcm_session.hpp"
+#include <gtest/gtest.h>
+
+#include "heave/auth/auth.hpp"
+#include "heave/common/waveform.hpp"
 #include "heave/rig/io/lcm_link.hpp"
 #include "heave/rig/rig_core.hpp"
+#include "heave/session/config.hpp"
+#include "heave/session/lcm_session.hpp"
 
 namespace {
 

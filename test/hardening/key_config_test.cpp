@@ -1,7 +1,6 @@
 // Where the rig's key comes from: link.key_file in the rig config (relative to the config file),
 // heave-rig refusing a key others may read before it opens anything, the loud warning without a
 // key, and neither program ever printing key bytes. Also `heave learn --key-file`.
-#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "heave/rig/config.hpp"
 
@@ -66,8 +67,9 @@ TEST(HeaveRigKey, AKeyOthersMayReadStopsTheRigBeforeAnythingOpens) {
   write_key(d, 0644);
   std::ofstream(d / "rig.toml") << "[link]\nkey_file = \"rig.key\"\n";
   int code = -1;
-  const std::string out =
-      run(std::string(HEAVE_RIG_EXE) + " --config " + (d / "rig.toml").string() + " --bus inproc:key-test --lcm-url memq://", code);
+  const std::string out = run(std::string(HEAVE_RIG_EXE) + " --config " + (d / "rig.toml").string() +
+                                  " --bus inproc:key-test --lcm-url memq://",
+                              code);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find("mode 0644"), std::string::npos) << out;
   EXPECT_NE(out.find("chmod 600"), std::string::npos) << out;
@@ -80,8 +82,8 @@ TEST(HeaveRigKey, AGoodKeyIsAnnouncedByFingerprintOnly) {
   const fs::path k = write_key(d, 0600);
   int code = -1;
   // socketcan:<missing> fails right after the key is loaded, so the rig never ticks.
-  const std::string out = run(std::string(HEAVE_RIG_EXE) + " --key-file " + k.string() +
-                                  " --bus socketcan:heavekey0 --lcm-url memq://", code);
+  const std::string out = run(
+      std::string(HEAVE_RIG_EXE) + " --key-file " + k.string() + " --bus socketcan:heavekey0 --lcm-url memq://", code);
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("host link authenticated: HMAC-SHA256 key "), std::string::npos) << out;
   EXPECT_EQ(out.find("NO KEY"), std::string::npos) << out;
@@ -95,14 +97,16 @@ TEST(HeaveRigKey, ADamagedReplayStateFileStopsTheRigBeforeTheBusOpens) {
   int code = -1;
   // socketcan:<missing> would fail with exit 1 ("open_bus(...)") had the bus been opened first.
   const std::string out = run(std::string(HEAVE_RIG_EXE) + " --key-file " + k.string() + " --replay-state " +
-                                  (d / "guard").string() + " --bus socketcan:heavekey3 --lcm-url memq://", code);
+                                  (d / "guard").string() + " --bus socketcan:heavekey3 --lcm-url memq://",
+                              code);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find((d / "guard").string()), std::string::npos) << out;
   EXPECT_NE(out.find("delete it"), std::string::npos) << out;
   EXPECT_EQ(out.find("open_bus("), std::string::npos) << "stopped before opening the bus\n" << out;
   // Without a key the flag has nothing to guard: a note, and the rig carries on to the bus.
   const std::string no_key = run(std::string(HEAVE_RIG_EXE) + " --replay-state " + (d / "guard").string() +
-                                     " --bus socketcan:heavekey2 --lcm-url memq://", code);
+                                     " --bus socketcan:heavekey2 --lcm-url memq://",
+                                 code);
   EXPECT_EQ(code, 1) << no_key;
   EXPECT_NE(no_key.find("--replay-state ignored: no key"), std::string::npos) << no_key;
 }
@@ -121,7 +125,8 @@ TEST(HeaveLearnKey, AKeyOthersMayReadIsRefusedBeforeTheRunDirectoryIsMade) {
   const fs::path k = write_key(d, 0640);
   int code = -1;
   const std::string out = run(std::string(HEAVE_EXE) + " learn --config " + HEAVE_LEARN_CONFIG + " --out " +
-                                  (d / "run").string() + " --key-file " + k.string() + " --lcm-url memq://", code);
+                                  (d / "run").string() + " --key-file " + k.string() + " --lcm-url memq://",
+                              code);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find("mode 0640"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(d / "run")) << out;

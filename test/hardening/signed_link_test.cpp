@@ -2,18 +2,19 @@
 // in-process provider memq:// (the real LCM library and decode path), driving a RigCore that ticks
 // against the scripted MockRig. Every rejection path of the signing is exercised, and a rejected
 // message never disturbs the policy executing.
-#include <gtest/gtest.h>
-#include <heave/command_t.hpp>
-#include "heave/auth/auth.hpp"
-#include <heave/policy_t.hpp>
-#include <heave/status_t.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <string>
 
-#include "heave/rig/io/lcm_link.hpp"
-#include "rig_harness.hpp"
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/auth/auth.hpp"
+#include "heave/command_t.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/rig/io/lcm_link.hpp"
+#include "heave/status_t.hpp"
+
+#include "rig_harness.hpp"
 
 namespace heave::rig::io {
 namespace {
@@ -37,7 +38,9 @@ struct StatusSink {
 
 class SignedLink : public ::testing::Test {
  protected:
-  SignedLink() : link_(h_.core, options()) { heave::lcm_subscribe<&StatusSink::on>(link_.lcm(), "HEAVE_STATUS", &sink_); }
+  SignedLink() : link_(h_.core, options()) {
+    heave::lcm_subscribe<&StatusSink::on>(link_.lcm(), "HEAVE_STATUS", &sink_);
+  }
   static LcmLinkOptions options() {
     LcmLinkOptions o;
     o.url = "memq://";
@@ -47,7 +50,8 @@ class SignedLink : public ::testing::Test {
   }
   void pump() {
     for (int i = 0; i < 4; ++i) link_.service(0);
-    while (link_.lcm().handleTimeout(0) > 0) {}
+    while (link_.lcm().handleTimeout(0) > 0) {
+    }
   }
   // The host's messages: signed with `key` unless null.
   C command(std::int8_t cmd, std::int64_t seq, const heave::auth::Key* key = &rig_key()) {

@@ -1,12 +1,13 @@
 // heave-rig's command line: --help, a bad config stops it before anything moves (naming the key
 // and the allowed range), a missing AF_CAN is explained, and wrong flag combinations are refused.
-#include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
+
+#include <gtest/gtest.h>
 
 namespace {
 

@@ -1,12 +1,12 @@
 // The closed loop makes no heap allocation per tick: loop + inproc bus + RigCore (and the plant and
 // device emulator on the other side) over 100,000 lockstep ticks while running the sine preset.
 // Its own binary because it replaces the global operator new with a counting one.
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cstdlib>
 #include <new>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/simrig/sim_rig.hpp"
 

@@ -1,13 +1,14 @@
-// Firmware core + plant in one process over inproc:, lockstep (issue 4's integration tests):
+// Firmware core + plant in one process over inproc:, lockstep (docs/design.md §2.4):
 // centering finds the plant's true centre, the sine preset is tracked within 2 % of its amplitude,
 // every reward equals a recomputation from the logged 1 kHz samples, and the faults injected
 // through heave-sim's FaultSpec lead to their documented action in their documented time.
-#include <gtest/gtest.h>
 #include <linux/can/error.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <map>
+
+#include <gtest/gtest.h>
 
 #include "heave/rig/faults.hpp"
 #include "heave/rig/io/wakeup.hpp"
@@ -151,11 +152,11 @@ TEST(RigPlant, EveryRewardEqualsARecomputationFromTheLoggedSamples) {
 // --- faults injected through heave-sim's FaultSpec ------------------------------------------------
 
 struct FaultCase {
-  const char* spec;            // heave-sim --fault text
-  FaultCode expected;          // the fault the rig must raise
-  FaultCode also_ok;           // an equivalent fault raised by the same event in the same tick
-  double inject_at_s;          // simulated time the fault starts, relative to START
-  double within_s;             // documented detection time
+  const char* spec;    // heave-sim --fault text
+  FaultCode expected;  // the fault the rig must raise
+  FaultCode also_ok;   // an equivalent fault raised by the same event in the same tick
+  double inject_at_s;  // simulated time the fault starts, relative to START
+  double within_s;     // documented detection time
 };
 
 // Runs centre + sine, injects `spec` (times relative to START) and checks code, action and time.
@@ -172,8 +173,7 @@ void check_fault(const FaultCase& c) {
   SimRigOptions o = options();
   std::string spec = c.spec;
   const auto colon = spec.find("@");
-  if (colon != std::string::npos)
-    spec.replace(colon, 1, std::to_string(start_s + c.inject_at_s));
+  if (colon != std::string::npos) spec.replace(colon, 1, std::to_string(start_s + c.inject_at_s));
   o.faults = heave::sim::FaultSpec::parse(spec);
   SimRig rig(o);
   ASSERT_TRUE(rig.center());

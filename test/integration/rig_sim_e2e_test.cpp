@@ -3,22 +3,16 @@
 // this test (user + net namespace: never the machine's real interfaces). Runs centering and a
 // policy, then SIGTERM: heave-rig must stop safely, drive disabled, exit 0.
 #include <fcntl.h>
-#include <gtest/gtest.h>
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/status_t.hpp>
-#include <heave/trial_t.hpp>
-#include <lcm/lcm-cpp.hpp>
 #include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -27,9 +21,16 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/command_t.hpp"
 #include "heave/common/can_bus.hpp"
-#include "heave/common/waveform.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/waveform.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 extern char** environ;
 
@@ -50,7 +51,8 @@ std::string enter_private_network() {
   const uid_t uid = getuid();
   const gid_t gid = getgid();
   if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) return std::string("unshare: ") + std::strerror(errno);
-  if (!write_file("/proc/self/setgroups", "deny") || !write_file("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1") ||
+  if (!write_file("/proc/self/setgroups", "deny") ||
+      !write_file("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1") ||
       !write_file("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1"))
     return "cannot write the namespace's uid/gid maps";
   if (std::system("ip link set lo up && ip route add 224.0.0.0/4 dev lo") != 0) return "ip link/route failed";
@@ -175,7 +177,8 @@ TEST(RigSimProcesses, CentreRunAPolicyAndStopSafelyOnSigterm) {
   ASSERT_TRUE(host.until([&] { return host.statuses > 0; }, 10s)) << slurp(rig.log);
   host.command(heave::command_t::CENTER, 1);
   ASSERT_TRUE(host.until([&] { return host.status.state == heave::status_t::READY; }, 60s))
-      << "state " << int(host.status.state) << " " << host.status.fault_message << "\n" << slurp(rig.log);
+      << "state " << int(host.status.state) << " " << host.status.fault_message << "\n"
+      << slurp(rig.log);
 
   host.policy(1);
   ASSERT_TRUE(host.until([&] { return host.status.pending_seq == 1; }, 10s)) << host.status.rejection;
@@ -191,7 +194,8 @@ TEST(RigSimProcesses, CentreRunAPolicyAndStopSafelyOnSigterm) {
       20s))
       << "state " << int(host.status.state) << " ticks " << host.status.ticks << " policy " << host.status.policy_seq
       << " pending " << host.status.pending_seq << " trial_index " << host.status.trial_index << " rejection '"
-      << host.status.rejection << "' fault " << host.status.fault_message << "\n" << slurp(rig.log);
+      << host.status.rejection << "' fault " << host.status.fault_message << "\n"
+      << slurp(rig.log);
   for (std::size_t i = 0; i < host.trials.size(); ++i) {
     const auto& t = host.trials[i];
     EXPECT_EQ(t.policy_seq, static_cast<std::int64_t>(i) + 1) << "each period runs the next policy in order";

@@ -1,13 +1,13 @@
 // `heave simulate` without --prescribed: the plant and the firmware core in one process. The
 // records come from the rig's own trials: one per flap, finite positive rewards, reproducible bits.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace {
 

@@ -1,19 +1,19 @@
 // The four CAN devices on the in-process bus: lockstep answers, drive commands, heartbeats, faults.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <memory>
-#include <vector>
+#include "heave/sim/device_emulator.hpp"
 
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_bus_hub.hpp"
 #include "heave/common/can_frames.hpp"
-#include "heave/sim/device_emulator.hpp"
 
 using namespace heave::sim;
 namespace rig_spec = heave::rig_spec;
@@ -65,10 +65,25 @@ TEST(DeviceEmulator, AnswersEachSyncWithFourPdosEchoingTheCounter) {
   can::DrivePdo drv;
   int pdos = 0;
   for (const auto& f : frames) {
-    if (can::decode(f, lin)) { EXPECT_EQ(lin.counter, 200); EXPECT_EQ(lin.counts, rig_spec::kLinearEncoderZeroCounts); ++pdos; }
-    if (can::decode(f, rot)) { EXPECT_EQ(rot.counter, 200); ++pdos; }
-    if (can::decode(f, lc)) { EXPECT_EQ(lc.counter, 200); EXPECT_EQ(lc.flags, 0); ++pdos; }
-    if (can::decode(f, drv)) { EXPECT_EQ(drv.counter, 200); EXPECT_EQ(drv.status & can::DrivePdo::kFault, 0); ++pdos; }
+    if (can::decode(f, lin)) {
+      EXPECT_EQ(lin.counter, 200);
+      EXPECT_EQ(lin.counts, rig_spec::kLinearEncoderZeroCounts);
+      ++pdos;
+    }
+    if (can::decode(f, rot)) {
+      EXPECT_EQ(rot.counter, 200);
+      ++pdos;
+    }
+    if (can::decode(f, lc)) {
+      EXPECT_EQ(lc.counter, 200);
+      EXPECT_EQ(lc.flags, 0);
+      ++pdos;
+    }
+    if (can::decode(f, drv)) {
+      EXPECT_EQ(drv.counter, 200);
+      EXPECT_EQ(drv.status & can::DrivePdo::kFault, 0);
+      ++pdos;
+    }
   }
   EXPECT_EQ(pdos, 4);
   EXPECT_EQ(rig.devices.stats().syncs, 1u);
@@ -106,7 +121,8 @@ TEST(DeviceEmulator, SilencedDeviceNeverAnswers) {
   f.silent = can::Node::LoadCell;
   Rig rig("emu-silence", f);
   std::vector<can_frame> all;
-  for (int k = 0; k < 200; ++k) for (const auto& fr : rig.tick(std::uint8_t(k))) all.push_back(fr);
+  for (int k = 0; k < 200; ++k)
+    for (const auto& fr : rig.tick(std::uint8_t(k))) all.push_back(fr);
   EXPECT_EQ(count_id(all, can::pdo_id(can::Node::LoadCell)), 0);
   EXPECT_EQ(count_id(all, can::heartbeat_id(can::Node::LoadCell)), 0);
   EXPECT_EQ(count_id(all, can::pdo_id(can::Node::LinearEncoder)), 200);
@@ -117,7 +133,8 @@ TEST(DeviceEmulator, DropsTheRequestedFractionOfFrames) {
   f.drop_fraction = 0.3;
   Rig rig("emu-drop", f);
   std::vector<can_frame> all;
-  for (int k = 0; k < 500; ++k) for (const auto& fr : rig.tick(std::uint8_t(k))) all.push_back(fr);
+  for (int k = 0; k < 500; ++k)
+    for (const auto& fr : rig.tick(std::uint8_t(k))) all.push_back(fr);
   const double pdos = count_id(all, 0x181) + count_id(all, 0x182) + count_id(all, 0x183) + count_id(all, 0x184);
   EXPECT_NEAR(pdos / 2000.0, 0.7, 0.05);
   EXPECT_GT(rig.devices.stats().frames_dropped, 500u);
@@ -134,8 +151,9 @@ TEST(DeviceEmulator, EncoderJumpOverRangeAndDriveFault) {
       can::LoadCellPdo lc;
       can::DrivePdo drv;
       can::Emergency e;
-      if (can::decode(fr, lin) && lin.counts - rig_spec::kLinearEncoderZeroCounts -
-                                      std::lround(rig.plant.truth().z_m * 1e6) == 1000) jumped = true;
+      if (can::decode(fr, lin) &&
+          lin.counts - rig_spec::kLinearEncoderZeroCounts - std::lround(rig.plant.truth().z_m * 1e6) == 1000)
+        jumped = true;
       if (can::decode(fr, lc) && (lc.flags & can::LoadCellPdo::kOverRange)) over = true;
       if (can::decode(fr, drv) && (drv.status & can::DrivePdo::kFault)) {
         faulted = true;

@@ -2,13 +2,13 @@
 // test/sim/plant_test.cpp has the default sensor scales in prescribed mode and the driving side of
 // the torque-speed line; here: the envelope in both quadrants, the current limit, the crank's
 // response to a torque step, rest, the configured calibration and the ADC's full scale.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numbers>
+
+#include <gtest/gtest.h>
 
 #include "heave/common/can_frames.hpp"
 #include "heave/sim/plant.hpp"
@@ -199,8 +199,8 @@ TEST(PlantDrive, SensorsUseTheConfiguredCalibration) {
     const Sensors s = plant.sense();
     const Truth t = plant.truth();
     ASSERT_EQ(s.linear_counts, -500 + std::lround(t.z_m / spec::kLinearEncoderCountM)) << k;
-    ASSERT_EQ(s.rotary_counts,
-              std::lround(t.wing_angle_rad / (2.0 * std::numbers::pi) * spec::kRotaryCountsPerRev)) << k;
+    ASSERT_EQ(s.rotary_counts, std::lround(t.wing_angle_rad / (2.0 * std::numbers::pi) * spec::kRotaryCountsPerRev))
+        << k;
     ASSERT_EQ(s.load_cell_raw, -1000 + std::lround(t.load_cell_force_N * 1000.0)) << k;
     ASSERT_DOUBLE_EQ(s.drive_current_A, t.motor_torque_Nm / c.motor_torque_constant_NmpA) << k;
   }

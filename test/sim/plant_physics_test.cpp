@@ -1,10 +1,10 @@
-// Physics checks 1-5 and 7 of issue 3: the plant must behave like the thesis' rig.
-#include <gtest/gtest.h>
-
+// The plant's physics checks (docs/sim.md §4): it must behave like the thesis' rig.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/sim/prescribed_run.hpp"
 
@@ -57,7 +57,11 @@ TEST(Physics, SteadySpeedIsLinearInFrequency) {
   const double n = double(f.size());
   double sf = 0, su = 0, sff = 0, sfu = 0, suu = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
-    sf += f[i]; su += u[i]; sff += f[i] * f[i]; sfu += f[i] * u[i]; suu += u[i] * u[i];
+    sf += f[i];
+    su += u[i];
+    sff += f[i] * f[i];
+    sfu += f[i] * u[i];
+    suu += u[i] * u[i];
   }
   const double cov = sfu - sf * su / n, vf = sff - sf * sf / n, vu = suu - su * su / n;
   const double r2 = cov * cov / (vf * vu);
@@ -107,7 +111,10 @@ Best compass_search(const PlantConfig& c, double period_s) {
   for (Preset p : {Preset::Triangle, Preset::Sine, Preset::Square}) {
     const Waveform::Params q = nominal(p, period_s).normalized_params();
     const double f = reward_of(q);
-    if (f > fx) { x = q; fx = f; }
+    if (f > fx) {
+      x = q;
+      fx = f;
+    }
   }
   for (double step = 0.1; step > 0.02; step *= 0.5) {
     for (bool moved = true; moved;) {
@@ -117,7 +124,11 @@ Best compass_search(const PlantConfig& c, double period_s) {
           Waveform::Params y = x;
           y[i] += dir * step;
           const double f = reward_of(y);
-          if (f > fx) { x = y; fx = f; moved = true; }
+          if (f > fx) {
+            x = y;
+            fx = f;
+            moved = true;
+          }
         }
     }
   }
@@ -164,8 +175,8 @@ double worst_relative_change(Wing wing, double period_s) {
 TEST(Physics, PitchingRewardIsAsSmoothInTheKnotsAsTheRigidWings) {
   const double rigid = worst_relative_change(Wing::Rigid, rig_spec::kNominalPeriod_s);
   const double pitching = worst_relative_change(Wing::Pitching, rig_spec::kPitchingPeriod_s);
-  std::printf("worst reward change for one knot +-0.05 from the sine: rigid %.1f %%, pitching %.1f %%\n",
-              100.0 * rigid, 100.0 * pitching);
+  std::printf("worst reward change for one knot +-0.05 from the sine: rigid %.1f %%, pitching %.1f %%\n", 100.0 * rigid,
+              100.0 * pitching);
   EXPECT_GT(rigid, 0.0);
   EXPECT_LT(pitching, 2.0 * rigid);
 }

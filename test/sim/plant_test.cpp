@@ -1,5 +1,5 @@
 // Unit checks of the plant: configuration, sensor models, the drive train, bad input.
-#include <gtest/gtest.h>
+#include "heave/sim/plant.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <new>
 
-#include "heave/sim/plant.hpp"
+#include <gtest/gtest.h>
 
 using namespace heave::sim;
 namespace rig_spec = heave::rig_spec;
@@ -71,7 +71,8 @@ TEST(Sensors, RotaryEncoderCounts5000PerRevAndSeesTheIndex) {
   }
   const double revs = plant.truth().wing_angle_rad / (2.0 * M_PI);
   ASSERT_GT(revs, 1.0);  // it coasted at least one turn
-  EXPECT_EQ(index_pulses, int(std::floor((plant.truth().wing_angle_rad - c.rotary_index_angle_rad) / (2.0 * M_PI))) + 1);
+  EXPECT_EQ(index_pulses,
+            int(std::floor((plant.truth().wing_angle_rad - c.rotary_index_angle_rad) / (2.0 * M_PI))) + 1);
 }
 
 TEST(Sensors, LoadCellReadsOffsetPlusGainTimesForceAndFlagsOverRange) {
@@ -126,7 +127,10 @@ TEST(Drive, PdControlTracksASineThroughTheYoke) {
     const auto ref = w.at(k * 1e-3);
     const auto t = plant.truth();
     plant.step_torque(180.0 * (ref.z_m - t.z_m) + 5.0 * (ref.zdot_mps - t.zdot_mps), 1e-3);
-    if (k > 1000) { sq += std::pow(plant.truth().z_m - w.at(k * 1e-3).z_m, 2); ++n; }
+    if (k > 1000) {
+      sq += std::pow(plant.truth().z_m - w.at(k * 1e-3).z_m, 2);
+      ++n;
+    }
   }
   EXPECT_LT(std::sqrt(sq / n), 3e-3);  // P/PD tracking of thesis §3.4: a few mm at most
 }

@@ -1,12 +1,12 @@
 // Per-flap records of prescribed runs: consistency, policy switches (check 6), long runs (check 7),
 // seeding (check 8) and the default noise level.
-#include <gtest/gtest.h>
+#include "heave/sim/prescribed_run.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <vector>
 
-#include "heave/sim/prescribed_run.hpp"
+#include <gtest/gtest.h>
 
 using namespace heave::sim;
 namespace rig_spec = heave::rig_spec;
@@ -14,7 +14,9 @@ using heave::Preset;
 using heave::Waveform;
 
 namespace {
-Waveform nominal(Preset p) { return Waveform::from_preset(p, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m); }
+Waveform nominal(Preset p) {
+  return Waveform::from_preset(p, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m);
+}
 PlantConfig quiet(Wing w = Wing::Rigid) {
   PlantConfig c = PlantConfig::for_wing(w);
   c.noise_level = 0.0;
@@ -94,7 +96,10 @@ TEST(PrescribedRun, SameSeedSameBitsDifferentSeedDifferentNoise) {
 TEST(PrescribedRun, DefaultNoiseGivesAFewPercentFlapToFlap) {
   const auto recs = run_prescribed(PlantConfig::for_wing(Wing::Rigid), nominal(Preset::Sine), {200, 20, 0.5});
   double s = 0.0, ss = 0.0;
-  for (const auto& r : recs) { s += r.reward; ss += r.reward * r.reward; }
+  for (const auto& r : recs) {
+    s += r.reward;
+    ss += r.reward * r.reward;
+  }
   const double n = double(recs.size()), mean = s / n, sd = std::sqrt(ss / n - mean * mean);
   EXPECT_GT(sd / mean, 0.01);
   EXPECT_LT(sd / mean, 0.08);

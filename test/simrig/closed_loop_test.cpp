@@ -2,14 +2,14 @@
 // The CLI on top of it is covered by test/integration/simulate_closed_loop_test.cpp.
 #include "heave/simrig/closed_loop.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/common/rig_spec.hpp"
 #include "heave/simrig/sim_rig.hpp"

@@ -2,7 +2,7 @@
 // its budget with the rig's trials in order, a policy the rig refuses is counted with its reason,
 // run() reports a too-short time limit, and the simulated clock makes a run reproducible bit for
 // bit (as `heave demo` and test/e2e/learning_test.cpp rely on).
-#include <gtest/gtest.h>
+#include "heave/simrig/session_rig.hpp"
 
 #include <unistd.h>
 
@@ -14,9 +14,10 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "heave/common/rig_spec.hpp"
 #include "heave/session/run_directory.hpp"
-#include "heave/simrig/session_rig.hpp"
 
 namespace heave::simrig {
 namespace {
@@ -39,8 +40,8 @@ struct Outcome {
   std::string outcome;
   double sim_time_s = 0.0;
   std::int64_t rejected = 0;
-  std::vector<heave::trial_t> trials;    // as the session logged them
-  std::set<std::int64_t> policy_seqs;    // every policy it sent
+  std::vector<heave::trial_t> trials;  // as the session logged them
+  std::set<std::int64_t> policy_seqs;  // every policy it sent
   std::vector<double> trial_rewards;
   std::string learner_state;
 };
@@ -104,7 +105,8 @@ TEST(SessionRig, TheSameSeedRunsBitForBitAndAnotherDoesNot) {
   ASSERT_EQ(a.trials.size(), b.trials.size());
   for (std::size_t i = 0; i < a.trials.size(); ++i) {
     EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].reward), std::bit_cast<std::uint64_t>(b.trials[i].reward)) << i;
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].distance_m), std::bit_cast<std::uint64_t>(b.trials[i].distance_m));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].distance_m),
+              std::bit_cast<std::uint64_t>(b.trials[i].distance_m));
     EXPECT_EQ(std::bit_cast<std::uint64_t>(a.trials[i].work_J), std::bit_cast<std::uint64_t>(b.trials[i].work_J));
     EXPECT_EQ(a.trials[i].policy_seq, b.trials[i].policy_seq);
     EXPECT_EQ(a.trials[i].utime, b.trials[i].utime) << "rig time is simulated time";

@@ -3,10 +3,10 @@
 // faults mid-run) are in test/integration/rig_plant_test.cpp.
 #include "heave/simrig/sim_rig.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cstdint>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "heave/common/messages.hpp"
 #include "heave/common/rig_spec.hpp"

@@ -8,9 +8,9 @@
 
 namespace heave::rig {
 
-using config::TomlSection;
 using config::parse_toml;
 using config::read_config_file;
+using config::TomlSection;
 
 namespace {
 

@@ -1,6 +1,6 @@
 #include "heave/rig/director.hpp"
 
-#include <heave/command_t.hpp>
+#include "heave/command_t.hpp"
 
 namespace heave::rig {
 

@@ -3,7 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <heave/common/can_frames.hpp>
+
+#include "heave/common/can_frames.hpp"
 
 #include "rig_core_impl.hpp"
 

@@ -1,8 +1,9 @@
 // RigCore's LCM side (non-RT): policy and command admission, status snapshots.
 #include <cmath>
-#include <heave/common/waveform.hpp>
 
+#include "heave/common/waveform.hpp"
 #include "heave/rig/rig_core.hpp"
+
 #include "rig_core_impl.hpp"
 
 namespace heave::rig {

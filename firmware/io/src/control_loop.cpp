@@ -2,8 +2,8 @@
 
 #include <pthread.h>
 #include <sched.h>
-#include <sys/prctl.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <algorithm>
@@ -14,10 +14,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "heave/rig/rig_core.hpp"
-#include "heave/rig/io/wakeup.hpp"
-#include "heave/common/error.hpp"
 #include "heave/common/clock.hpp"
+#include "heave/common/error.hpp"
+#include "heave/rig/io/wakeup.hpp"
+#include "heave/rig/rig_core.hpp"
 
 namespace heave::rig::io {
 namespace {
@@ -70,15 +70,14 @@ TimingSummary LatencyHistogram::summary() const noexcept {
   return s;
 }
 
-ControlLoop::ControlLoop(RigCore& core, can::Bus& bus, LoopOptions options)
-    : core_(core), bus_(bus), opt_(options) {
+ControlLoop::ControlLoop(RigCore& core, can::Bus& bus, LoopOptions options) : core_(core), bus_(bus), opt_(options) {
   const double period_s = core_.config().control.tick_period_s;
   tick_period_ns_ = static_cast<std::int64_t>(std::llround(period_s * 1e9));
   const double status_hz = core_.config().link.status_rate_hz;
   interval_ticks_ = std::max(1, static_cast<int>(std::lround(1.0 / (status_hz * period_s))));
   if (opt_.rt_priority < 0 || opt_.rt_priority > kMaxRtPriority)
-    throw std::invalid_argument("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) +
-                                " is outside 0.." + std::to_string(kMaxRtPriority) +
+    throw std::invalid_argument("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) + " is outside 0.." +
+                                std::to_string(kMaxRtPriority) +
                                 " (0 = off; the cap keeps the loop below the kernel's IRQ threads at 50)");
   if (opt_.cpu >= CPU_SETSIZE)
     throw std::invalid_argument("CPU " + std::to_string(opt_.cpu) + " is outside 0.." +
@@ -102,18 +101,17 @@ std::string ControlLoop::setup_realtime() {
     sched_param sp{};
     sp.sched_priority = opt_.rt_priority;
     if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0)
-      throw heave::Error("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) +
-                               " refused: " + std::strerror(rc) +
-                               " (needs CAP_SYS_NICE or an rtprio limit: ulimit -r " +
-                               std::to_string(opt_.rt_priority) + "); drop --rt-priority to run without it");
+      throw heave::Error("SCHED_FIFO priority " + std::to_string(opt_.rt_priority) + " refused: " + std::strerror(rc) +
+                         " (needs CAP_SYS_NICE or an rtprio limit: ulimit -r " + std::to_string(opt_.rt_priority) +
+                         "); drop --rt-priority to run without it");
   }
   if (opt_.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(static_cast<unsigned>(opt_.cpu), &set);
     if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0)
-      throw heave::Error("pinning the loop to CPU " + std::to_string(opt_.cpu) +
-                               " failed: " + std::strerror(rc) + " (is that CPU online and allowed?)");
+      throw heave::Error("pinning the loop to CPU " + std::to_string(opt_.cpu) + " failed: " + std::strerror(rc) +
+                         " (is that CPU online and allowed?)");
   }
   return warnings;
 }
@@ -229,7 +227,8 @@ bool ControlLoop::run(const std::atomic<bool>& stop) {
       continue;
     }
     const timespec ts = to_timespec(deadline_ns);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {}
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
     const std::int64_t woke_ns = mono_ns();
     step();
     const std::int64_t done_ns = mono_ns();

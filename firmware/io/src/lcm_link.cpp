@@ -1,23 +1,24 @@
 #include "heave/rig/io/lcm_link.hpp"
 
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/raw_sample_t.hpp>
-#include <heave/trial_t.hpp>
-#include <lcm/lcm-cpp.hpp>
 #include <poll.h>
 
 #include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
-#include "heave/rig/rig_core.hpp"
-#include "heave/common/lcm_subscribe.hpp"
-#include "heave/common/error.hpp"
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/command_t.hpp"
 #include "heave/common/clock.hpp"
+#include "heave/common/error.hpp"
+#include "heave/common/lcm_subscribe.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/raw_sample_t.hpp"
+#include "heave/rig/rig_core.hpp"
+#include "heave/trial_t.hpp"
 
 namespace heave::rig::io {
 namespace {
@@ -42,7 +43,7 @@ std::string hex(std::int64_t v) {
 
 // Size and fingerprint checks common to both messages.
 Rejection check_envelope(const unsigned char* p, std::size_t size, std::size_t max_bytes, std::size_t min_size,
-                           std::int64_t want_hash, const char* type) {
+                         std::int64_t want_hash, const char* type) {
   const std::string t = type;
   if (size > max_bytes)
     return t + ": message of " + std::to_string(size) + " bytes exceeds the limit of " + std::to_string(max_bytes);
@@ -70,8 +71,7 @@ Rejection check_count(std::int32_t count, std::size_t room, std::size_t elem, co
 Rejection check_policy_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
   constexpr std::size_t kFixed = 8 + 5 * 8 + 4;  // hash, utime..amplitude_m, num_params
-  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::policy_t::getHash(), "policy_t"); e)
-    return e;
+  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::policy_t::getHash(), "policy_t"); e) return e;
   const std::int32_t n = be32(p + 48);
   if (auto e = check_count(n, size - kFixed - 4, 8, "num_params", "policy_t"); e) return e;
   const std::size_t tag_at = kFixed + 8 * static_cast<std::size_t>(n);
@@ -82,8 +82,7 @@ Rejection check_policy_bytes(const void* data, std::size_t size, std::size_t max
 Rejection check_command_bytes(const void* data, std::size_t size, std::size_t max_bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
   constexpr std::size_t kFixed = 8 + 3 * 8 + 1;  // hash, utime, run_id, seq, command
-  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::command_t::getHash(), "command_t"); e)
-    return e;
+  if (auto e = check_envelope(p, size, max_bytes, kFixed + 4, heave::command_t::getHash(), "command_t"); e) return e;
   return check_count(be32(p + kFixed), size - kFixed - 4, 1, "tag_length", "command_t");
 }
 
@@ -95,8 +94,8 @@ Rejection decode_checked(Msg& msg, const void* data, std::size_t size, const cha
   const int n = msg.decode(data, 0, static_cast<int>(size));  // size <= max_message_bytes here
   if (n < 0) return std::string(type) + ": body truncated or malformed (" + std::to_string(size) + " bytes)";
   if (static_cast<std::size_t>(n) != size)
-    return std::string(type) + ": " + std::to_string(size - static_cast<std::size_t>(n)) +
-           " trailing bytes after a " + std::to_string(n) + "-byte message";
+    return std::string(type) + ": " + std::to_string(size - static_cast<std::size_t>(n)) + " trailing bytes after a " +
+           std::to_string(n) + "-byte message";
   return std::nullopt;
 }
 
@@ -114,9 +113,8 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
   opt_.replay_guard = ReplayGuard();
   lcm_ = std::make_unique<lcm::LCM>(opt_.url);
   if (!lcm_->good())
-    throw heave::Error("LCM link: cannot open LCM at \"" + opt_.url +
-                             "\" (is the URL well formed, e.g. " + kDefaultLcmUrl +
-                             ", and does a multicast route exist: ip route add 224.0.0.0/4 dev lo?)");
+    throw heave::Error("LCM link: cannot open LCM at \"" + opt_.url + "\" (is the URL well formed, e.g. " +
+                       kDefaultLcmUrl + ", and does a multicast route exist: ip route add 224.0.0.0/4 dev lo?)");
   heave::lcm_subscribe<&LcmLink::on_policy>(*lcm_, opt_.policy_channel, this);
   heave::lcm_subscribe<&LcmLink::on_command>(*lcm_, opt_.command_channel, this);
 }
@@ -243,7 +241,10 @@ void LcmLink::note_accepted(bool guard_saved) {
 }
 
 LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
-  { std::lock_guard lock(mutex_); ++counters_.policies_received; }
+  {
+    std::lock_guard lock(mutex_);
+    ++counters_.policies_received;
+  }
   heave::policy_t msg;
   Rejection why = check_policy_bytes(data, size, opt_.max_message_bytes);
   if (!why) why = decode_checked(msg, data, size, "policy_t");
@@ -258,7 +259,10 @@ LinkDecision LcmLink::receive_policy(const void* data, std::size_t size) {
 }
 
 LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
-  { std::lock_guard lock(mutex_); ++counters_.commands_received; }
+  {
+    std::lock_guard lock(mutex_);
+    ++counters_.commands_received;
+  }
   heave::command_t msg;
   Rejection why = check_command_bytes(data, size, opt_.max_message_bytes);
   if (!why) why = decode_checked(msg, data, size, "command_t");
@@ -267,7 +271,8 @@ LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
     return refuse("HEAVE_COMMAND seq " + std::to_string(msg.seq) + " rejected: " + *bad, RejectedBy::Authentication,
                   false);
   const CommandDecision d = core_.submit_command(msg);
-  if (!d.accepted) return refuse("command seq " + std::to_string(msg.seq) + " rejected: " + d.reason, RejectedBy::Core, false);
+  if (!d.accepted)
+    return refuse("command seq " + std::to_string(msg.seq) + " rejected: " + d.reason, RejectedBy::Core, false);
   const bool names_run = msg.command == heave::command_t::CENTER || msg.command == heave::command_t::START;
   note_accepted(guard_.accept_command(msg.seq, msg.run_id, names_run));
   return LinkDecision{true, ""};

@@ -19,7 +19,8 @@ constexpr std::size_t kMaxFileBytes = 256;  // the line is < 120 bytes
 
 [[noreturn]] void bad_file(const std::string& path, const std::string& what) {
   throw ReplayStateError("replay state file " + path + ": " + what + "; expected the one line heave-rig writes, \"" +
-                         kMagic + " 1 HAS_POLICY POLICY_RUN POLICY_SEQ HAS_COMMAND COMMAND_SEQ HAS_RUN RUN\" and "
+                         kMagic +
+                         " 1 HAS_POLICY POLICY_RUN POLICY_SEQ HAS_COMMAND COMMAND_SEQ HAS_RUN RUN\" and "
                          "a newline. If it was damaged, delete it: the guard then starts empty, and a message "
                          "recorded before this start could be replayed once (docs/hardening.md)");
 }
@@ -156,7 +157,7 @@ bool ReplayGuard::save() noexcept {
     }
     save_error_.clear();
     return true;
-  } catch (...) {  // std::bad_alloc building a name or a message: the guard in memory still holds
+  } catch (...) {                   // std::bad_alloc building a name or a message: the guard in memory still holds
     save_error_ = "out of memory";  // fits the small-string buffer: no allocation
     return false;
   }

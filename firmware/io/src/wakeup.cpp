@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+
 #include "heave/common/error.hpp"
 
 namespace heave::rig::io {
@@ -15,7 +16,7 @@ namespace heave::rig::io {
 Wakeup::Wakeup() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
   if (fd_ < 0)
     throw heave::Error(std::string("eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC) failed: ") + std::strerror(errno) +
-                             " (the LCM thread's wake-up; is the process out of file descriptors? ulimit -n)");
+                       " (the LCM thread's wake-up; is the process out of file descriptors? ulimit -n)");
 }
 
 Wakeup::~Wakeup() {

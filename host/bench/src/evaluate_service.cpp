@@ -20,7 +20,8 @@ std::vector<double> to_vector(const Eigen::VectorXd& v) { return {v.data(), v.da
 // The parameters of a request, checked: an array of `dim` finite numbers within the box.
 Eigen::VectorXd parse_x(const json& req, const TaskSpec& spec) {
   const auto n = spec.x0.size();
-  if (!req.contains("x")) throw std::invalid_argument("missing \"x\": expected an array of " + std::to_string(n) + " numbers");
+  if (!req.contains("x"))
+    throw std::invalid_argument("missing \"x\": expected an array of " + std::to_string(n) + " numbers");
   const json& x = req.at("x");
   if (!x.is_array() || static_cast<Eigen::Index>(x.size()) != n)
     throw std::invalid_argument("\"x\" must be an array of " + std::to_string(n) + " numbers, got " + x.dump());
@@ -91,8 +92,11 @@ std::string EvaluateService::on_flap(const void* request) {
     sum += rewards.back();
     after_flap();
   }
-  return json{{"ok", true}, {"reward", sum / static_cast<double>(repeat)}, {"rewards", rewards},
-              {"flaps_used", task_.flaps()}, {"flaps_left", budget_ - task_.flaps()}}
+  return json{{"ok", true},
+              {"reward", sum / static_cast<double>(repeat)},
+              {"rewards", rewards},
+              {"flaps_used", task_.flaps()},
+              {"flaps_left", budget_ - task_.flaps()}}
       .dump();
 }
 
@@ -115,9 +119,15 @@ std::string EvaluateService::handle(const std::string& line) {
     }
     if (op == "info") {
       const TaskSpec& s = task_.spec();
-      return json{{"ok", true}, {"task", task_name(s.kind)}, {"dim", s.x0.size()}, {"x0", to_vector(s.x0)},
-                  {"lower", to_vector(s.box.lower)}, {"upper", to_vector(s.box.upper)}, {"budget", budget_},
-                  {"flaps_used", task_.flaps()}, {"maximise", true}}
+      return json{{"ok", true},
+                  {"task", task_name(s.kind)},
+                  {"dim", s.x0.size()},
+                  {"x0", to_vector(s.x0)},
+                  {"lower", to_vector(s.box.lower)},
+                  {"upper", to_vector(s.box.upper)},
+                  {"budget", budget_},
+                  {"flaps_used", task_.flaps()},
+                  {"maximise", true}}
           .dump();
     }
     if (op == "quit") {

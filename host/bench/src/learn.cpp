@@ -1,7 +1,9 @@
 // One benchmark run: an algorithm, a task, a seed, a flap budget (bench_learn.hpp).
 #include "heave/bench/learn.hpp"
 
-#include "heave/common/error.hpp"
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,10 +12,7 @@
 #include <memory>
 #include <sstream>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
+#include "heave/common/error.hpp"
 #include "heave/learning/peers/ars.hpp"
 #include "heave/learning/peers/nlopt_peer.hpp"
 #include "heave/learning/peers/pgpe.hpp"
@@ -25,30 +24,50 @@ extern char** environ;
 namespace heave::bench {
 
 const std::vector<Algo>& all_algorithms() {
-  static const std::vector<Algo> all{Algo::WpGaussian,        Algo::WpShell, Algo::WpReshaped,
-                                     Algo::WpReshapedShell,   Algo::WpAntitheticShell,
+  static const std::vector<Algo> all{Algo::WpGaussian,
+                                     Algo::WpShell,
+                                     Algo::WpReshaped,
+                                     Algo::WpReshapedShell,
+                                     Algo::WpAntitheticShell,
                                      Algo::WpAntitheticReshapedShell,
-                                     Algo::Spsa,              Algo::Ars,     Algo::Pgpe,
-                                     Algo::Cmaes,             Algo::Bobyqa,  Algo::Sbplx,
+                                     Algo::Spsa,
+                                     Algo::Ars,
+                                     Algo::Pgpe,
+                                     Algo::Cmaes,
+                                     Algo::Bobyqa,
+                                     Algo::Sbplx,
                                      Algo::Cobyla};
   return all;
 }
 
 std::string algo_name(Algo a) {
   switch (a) {
-    case Algo::WpGaussian: return "wp-gaussian";
-    case Algo::WpShell: return "wp-shell";
-    case Algo::WpReshaped: return "wp-reshaped";
-    case Algo::WpReshapedShell: return "wp-reshaped-shell";
-    case Algo::WpAntitheticShell: return "wp-antithetic-shell";
-    case Algo::WpAntitheticReshapedShell: return "wp-antithetic-reshaped-shell";
-    case Algo::Spsa: return "spsa";
-    case Algo::Ars: return "ars";
-    case Algo::Pgpe: return "pgpe";
-    case Algo::Cmaes: return "cmaes";
-    case Algo::Bobyqa: return "bobyqa";
-    case Algo::Sbplx: return "sbplx";
-    case Algo::Cobyla: return "cobyla";
+    case Algo::WpGaussian:
+      return "wp-gaussian";
+    case Algo::WpShell:
+      return "wp-shell";
+    case Algo::WpReshaped:
+      return "wp-reshaped";
+    case Algo::WpReshapedShell:
+      return "wp-reshaped-shell";
+    case Algo::WpAntitheticShell:
+      return "wp-antithetic-shell";
+    case Algo::WpAntitheticReshapedShell:
+      return "wp-antithetic-reshaped-shell";
+    case Algo::Spsa:
+      return "spsa";
+    case Algo::Ars:
+      return "ars";
+    case Algo::Pgpe:
+      return "pgpe";
+    case Algo::Cmaes:
+      return "cmaes";
+    case Algo::Bobyqa:
+      return "bobyqa";
+    case Algo::Sbplx:
+      return "sbplx";
+    case Algo::Cobyla:
+      return "cobyla";
   }
   return "?";
 }
@@ -91,12 +110,18 @@ double Hyper::perturb_scale() const { return centre * kScales[index % 3]; }
 std::string Hyper::label(Algo a) const {
   char buf[96];
   const double s = step_scale(), p = perturb_scale();
-  if (is_wp(a)) std::snprintf(buf, sizeof buf, "lr=%g sigma=%g", wp_rate(s, p), kWpSigma * p);
-  else if (a == Algo::Spsa) std::snprintf(buf, sizeof buf, "a=%g c=%g", kSpsaA * s, kSpsaC * p);
-  else if (a == Algo::Ars) std::snprintf(buf, sizeof buf, "alpha=%g nu=%g", kArsStep * s, kArsNoise * p);
-  else if (a == Algo::Pgpe) std::snprintf(buf, sizeof buf, "alpha_mu=%g sigma0=%g", kPgpeRate * s, kPgpeSigma * p);
-  else if (a == Algo::Cmaes) std::snprintf(buf, sizeof buf, "popsize=%d sigma0=%g", cmaes_popsize(s), kCmaesSigma * p);
-  else std::snprintf(buf, sizeof buf, "step=%.4g", centre * nlopt_step(index));
+  if (is_wp(a))
+    std::snprintf(buf, sizeof buf, "lr=%g sigma=%g", wp_rate(s, p), kWpSigma * p);
+  else if (a == Algo::Spsa)
+    std::snprintf(buf, sizeof buf, "a=%g c=%g", kSpsaA * s, kSpsaC * p);
+  else if (a == Algo::Ars)
+    std::snprintf(buf, sizeof buf, "alpha=%g nu=%g", kArsStep * s, kArsNoise * p);
+  else if (a == Algo::Pgpe)
+    std::snprintf(buf, sizeof buf, "alpha_mu=%g sigma0=%g", kPgpeRate * s, kPgpeSigma * p);
+  else if (a == Algo::Cmaes)
+    std::snprintf(buf, sizeof buf, "popsize=%d sigma0=%g", cmaes_popsize(s), kCmaesSigma * p);
+  else
+    std::snprintf(buf, sizeof buf, "step=%.4g", centre * nlopt_step(index));
   return buf;
 }
 
@@ -127,7 +152,7 @@ class WpAdapter final : public learning::peers::AskTellOptimizer {
     c.lower = t.box.lower;
     c.upper = t.box.upper;
     c.seed = r.seed;
-    c.sampler = r.algo == Algo::WpGaussian                                       ? SamplerKind::Gaussian
+    c.sampler = r.algo == Algo::WpGaussian                                     ? SamplerKind::Gaussian
                 : r.algo == Algo::WpShell || r.algo == Algo::WpAntitheticShell ? SamplerKind::Shell
                 : r.algo == Algo::WpReshaped                                   ? SamplerKind::ReshapedGaussian
                                                                                : SamplerKind::ReshapedShell;
@@ -179,7 +204,9 @@ void run_ask_tell(const RunSpec& r, FlapTask& task, TraceRecorder& trace) {
 void run_nlopt(const RunSpec& r, FlapTask& task, TraceRecorder& trace) {
   using namespace learning::peers;
   NloptPeerConfig c;
-  c.algorithm = r.algo == Algo::Bobyqa ? NloptPeer::Bobyqa : r.algo == Algo::Sbplx ? NloptPeer::Sbplx : NloptPeer::Cobyla;
+  c.algorithm = r.algo == Algo::Bobyqa  ? NloptPeer::Bobyqa
+                : r.algo == Algo::Sbplx ? NloptPeer::Sbplx
+                                        : NloptPeer::Cobyla;
   c.initial_step = r.hyper.centre * nlopt_step(r.hyper.index);
   c.budget = r.budget;
   trace.record(0, task.spec().x0);
@@ -198,11 +225,29 @@ void run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
   std::snprintf(opt, sizeof opt, "%.17g", optimum);
   const std::string trace = r.scratch_dir + "/cmaes-" + task_name(r.task) + "-s" + std::to_string(r.seed) + "-h" +
                             std::to_string(r.hyper.index) + ".csv";
-  std::vector<std::string> args{"/usr/bin/python3", r.cmaes_driver, "--seed", std::to_string(r.seed),
-                                "--sigma0", sigma0, "--popsize", std::to_string(cmaes_popsize(r.hyper.step_scale())),
-                                "--", r.self_exe, "evaluate", "--task", task_name(r.task), "--seed",
-                                std::to_string(r.seed), "--budget", std::to_string(r.budget), "--trace", trace,
-                                "--trace-every", std::to_string(r.eval_every), "--optimum", opt};
+  std::vector<std::string> args{"/usr/bin/python3",
+                                r.cmaes_driver,
+                                "--seed",
+                                std::to_string(r.seed),
+                                "--sigma0",
+                                sigma0,
+                                "--popsize",
+                                std::to_string(cmaes_popsize(r.hyper.step_scale())),
+                                "--",
+                                r.self_exe,
+                                "evaluate",
+                                "--task",
+                                task_name(r.task),
+                                "--seed",
+                                std::to_string(r.seed),
+                                "--budget",
+                                std::to_string(r.budget),
+                                "--trace",
+                                trace,
+                                "--trace-every",
+                                std::to_string(r.eval_every),
+                                "--optimum",
+                                opt};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -216,7 +261,8 @@ void run_cmaes(const RunSpec& r, double optimum, RunResult& out) {
   int status = 0;
   waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw heave::Error("the CMA-ES driver failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+    throw heave::Error("the CMA-ES driver failed (exit " +
+                       std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   std::ifstream in(trace);
   std::string line;
   std::getline(in, line);  // header
@@ -242,8 +288,10 @@ RunResult run_one(const RunSpec& r) {
     } else {
       FlapTask task(r.task, r.seed);
       TraceRecorder trace(task, r.eval_every, optimum);
-      if (is_nlopt(r.algo)) run_nlopt(r, task, trace);
-      else run_ask_tell(r, task, trace);
+      if (is_nlopt(r.algo))
+        run_nlopt(r, task, trace);
+      else
+        run_ask_tell(r, task, trace);
       out.trace = trace.points();
       out.flaps = task.flaps();
       out.refused = task.refused();

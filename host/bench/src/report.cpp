@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <stdexcept>
+
 #include "heave/common/error.hpp"
 
 namespace heave::bench {
@@ -74,8 +75,10 @@ std::string flaps_text(double v, long budget) {
 std::string gp_quote(const fs::path& p) {
   std::string s;
   for (char c : p.string()) {
-    if (c == '\'') s += "''";
-    else s += c;
+    if (c == '\'')
+      s += "''";
+    else
+      s += c;
   }
   return "'" + s + "'";
 }
@@ -93,8 +96,8 @@ void write_summary(const fs::path& csv, const fs::path& md, const std::vector<Su
   for (const Summary& s : rows) {
     c << algo_name(s.algo) << ',' << task_name(s.task) << ',' << s.runs << ',' << s.reached90 << ',' << s.median90
       << ',' << s.q25_90 << ',' << s.q75_90 << ',' << s.reached95 << ',' << s.median95 << ',' << s.q25_95 << ','
-      << s.q75_95 << ',' << s.ert95 << ',' << s.final_median << ',' << s.final_q25 << ',' << s.final_q75 << ','
-      << s.auc << '\n';
+      << s.q75_95 << ',' << s.ert95 << ',' << s.final_median << ',' << s.final_q25 << ',' << s.final_q75 << ',' << s.auc
+      << '\n';
     if (first || s.task != current) {
       current = s.task;
       first = false;
@@ -108,9 +111,8 @@ void write_summary(const fs::path& csv, const fs::path& md, const std::vector<Su
     std::snprintf(fin, sizeof fin, "%.3f [%.3f, %.3f]", s.final_median, s.final_q25, s.final_q75);
     m << "| " << algo_name(s.algo) << " | " << flaps_text(s.median90, budget) << " [" << flaps_text(s.q25_90, budget)
       << ", " << flaps_text(s.q75_90, budget) << "] (" << s.reached90 << "/" << s.runs << ") | "
-      << flaps_text(s.median95, budget) << " [" << flaps_text(s.q25_95, budget) << ", "
-      << flaps_text(s.q75_95, budget) << "] (" << s.reached95 << "/" << s.runs << ") | "
-      << flaps_text(s.ert95, budget) << " | " << fin << " |\n";
+      << flaps_text(s.median95, budget) << " [" << flaps_text(s.q25_95, budget) << ", " << flaps_text(s.q75_95, budget)
+      << "] (" << s.reached95 << "/" << s.runs << ") | " << flaps_text(s.ert95, budget) << " | " << fin << " |\n";
   }
 }
 
@@ -119,7 +121,8 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
   std::vector<fs::path> pngs;
   std::ofstream gp(dir / "curves.gp");
   gp << "set terminal pngcairo size 1100,700 noenhanced\nset key outside right\nset grid\n"
-        "set logscale x\nset xrange [10:*]\nset xlabel 'flaps (log scale, as COCO plots evaluations)'\nset ylabel 'noise-free reward of the mean policy / optimum'\n"
+        "set logscale x\nset xrange [10:*]\nset xlabel 'flaps (log scale, as COCO plots evaluations)'\nset ylabel "
+        "'noise-free reward of the mean policy / optimum'\n"
         "set style fill transparent solid 0.07 noborder\n";
   for (TaskKind t : tasks) {
     // Every run of a task shares the grid 0, E, 2E, ..., budget: take the flap column of the first.
@@ -143,8 +146,10 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
         for (const RunRecord* r : v)
           for (const auto& q : r->result.trace)
             if (q.flaps == p.flaps) f.push_back(q.fraction);
-        if (f.empty()) d << " NaN NaN NaN";
-        else d << ' ' << quantile(f, 0.5) << ' ' << quantile(f, 0.25) << ' ' << quantile(f, 0.75);
+        if (f.empty())
+          d << " NaN NaN NaN";
+        else
+          d << ' ' << quantile(f, 0.5) << ' ' << quantile(f, 0.25) << ' ' << quantile(f, 0.75);
       }
       d << '\n';
     }
@@ -152,9 +157,8 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
     gp << "set output " << gp_quote(png) << "\nset title '" << task_name(t)
        << ": median and IQR over seeds'\nset yrange [*:1.02]\nplot ";
     // Thirteen distinguishable colours; the project's learner (WP) solid, the peers dashed.
-    static const char* const colours[] = {"#1b9e77", "#66a61e", "#7570b3", "#d95f02", "#17becf", "#8c564b",
-                                          "#e7298a", "#a6761d", "#e6ab02", "#1f78b4", "#666666", "#b15928",
-                                          "#000000"};
+    static const char* const colours[] = {"#1b9e77", "#66a61e", "#7570b3", "#d95f02", "#17becf", "#8c564b", "#e7298a",
+                                          "#a6761d", "#e6ab02", "#1f78b4", "#666666", "#b15928", "#000000"};
     for (std::size_t i = 0; i < algos.size(); ++i) {
       const std::size_t col = 2 + 3 * i;
       const char* c = colours[i % std::size(colours)];
@@ -175,7 +179,7 @@ std::vector<fs::path> write_curves(const fs::path& dir, const std::vector<RunRec
   const std::string cmd = "gnuplot " + sh(dir / "curves.gp") + " > " + sh(dir / "gnuplot.log") + " 2>&1";
   if (std::system(cmd.c_str()) != 0)
     throw heave::Error("gnuplot failed (see " + (dir / "gnuplot.log").string() +
-                             "; install gnuplot-nox: scripts/setup.sh)");
+                       "; install gnuplot-nox: scripts/setup.sh)");
   return pngs;
 }
 

@@ -8,11 +8,11 @@
 
 #include <Eigen/QR>
 
-#include "heave/simrig/session_rig.hpp"
-#include "heave/common/waveform.hpp"
 #include "heave/bench/yardsticks.hpp"
 #include "heave/common/rig_spec.hpp"
 #include "heave/common/splitmix64.hpp"
+#include "heave/common/waveform.hpp"
+#include "heave/simrig/session_rig.hpp"
 
 namespace heave::bench {
 
@@ -26,10 +26,14 @@ std::optional<TaskKind> parse_task(const std::string& name) {
 
 std::string task_name(TaskKind kind) {
   switch (kind) {
-    case TaskKind::Rigid: return "rigid";
-    case TaskKind::Rubber: return "rubber";
-    case TaskKind::Pitching: return "pitching";
-    case TaskKind::Bowl: return "bowl";
+    case TaskKind::Rigid:
+      return "rigid";
+    case TaskKind::Rubber:
+      return "rubber";
+    case TaskKind::Pitching:
+      return "pitching";
+    case TaskKind::Bowl:
+      return "bowl";
   }
   return "?";
 }
@@ -37,7 +41,9 @@ std::string task_name(TaskKind kind) {
 namespace {
 
 sim::Wing wing_of(TaskKind kind) {
-  return kind == TaskKind::Rubber ? sim::Wing::Rubber : kind == TaskKind::Pitching ? sim::Wing::Pitching : sim::Wing::Rigid;
+  return kind == TaskKind::Rubber     ? sim::Wing::Rubber
+         : kind == TaskKind::Pitching ? sim::Wing::Pitching
+                                      : sim::Wing::Rigid;
 }
 
 Waveform waveform_of(const TaskSpec& s, const Eigen::VectorXd& x) {
@@ -119,7 +125,7 @@ TaskSpec task_spec(TaskKind kind) {
   s.kind = kind;
   s.period_s = kind == TaskKind::Pitching ? rig_spec::kPitchingPeriod_s : rig_spec::kNominalPeriod_s;
   s.amplitude_m = rig_spec::kNominalAmplitude_m;
-  // The smoothed square (as issue 6's second start): about half the optimum on every wing. From
+  // The smoothed square (the second start of test/e2e/learning_test.cpp): about half the optimum on every wing. From
   // the sine (86-90 % of the optimum already) the 90 % target would measure only the noise.
   const Waveform::Params p = Waveform::preset_params(Preset::Square);
   double peak = 0.0;
@@ -162,7 +168,8 @@ double FlapTask::flap(const Eigen::VectorXd& x) {
     throw std::invalid_argument("expected " + std::to_string(spec_.x0.size()) + " parameters, got " +
                                 std::to_string(x.size()));
   ++flaps_;
-  if (spec_.kind == TaskKind::Bowl) return bowl_reward(spec_, x) + noise_level_ * kBowlNoise * next_gaussian(noise_state_);
+  if (spec_.kind == TaskKind::Bowl)
+    return bowl_reward(spec_, x) + noise_level_ * kBowlNoise * next_gaussian(noise_state_);
   const Waveform w = waveform_of(spec_, x);
   if (!rig_accepts(w)) {
     ++refused_;

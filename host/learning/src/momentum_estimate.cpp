@@ -17,8 +17,8 @@ MomentumEstimate::MomentumEstimate(std::size_t n, double decay)
 
 void MomentumEstimate::observe(const Eigen::VectorXd& /*z*/, double /*reward*/, const Eigen::VectorXd& update) {
   if (update.size() != momentum_.size())
-    throw std::invalid_argument("MomentumEstimate: update has " + std::to_string(update.size()) + " components, expected " +
-                                std::to_string(momentum_.size()));
+    throw std::invalid_argument("MomentumEstimate: update has " + std::to_string(update.size()) +
+                                " components, expected " + std::to_string(momentum_.size()));
   if (!update.allFinite() || update.squaredNorm() == 0.0) return;  // no information in this trial
   // The first update seeds the average so the estimate is not biased towards zero.
   if (updates_ == 0) {

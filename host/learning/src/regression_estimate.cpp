@@ -19,7 +19,8 @@ namespace {
 // One trial's standardised residual (a + gᵀz − r) / s. Linear, so the Jacobian is exact and cheap.
 class TrialResidual final : public ceres::CostFunction {
  public:
-  TrialResidual(const double* z, int n, double reward, double inv_scale) : z_(z), n_(n), reward_(reward), inv_(inv_scale) {
+  TrialResidual(const double* z, int n, double reward, double inv_scale)
+      : z_(z), n_(n), reward_(reward), inv_(inv_scale) {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(1);
     mutable_parameter_block_sizes()->push_back(n);
@@ -53,9 +54,12 @@ double mad_scale(const Eigen::VectorXd& residuals) {
 
 ceres::LossFunction* make_loss(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::Huber: return new ceres::HuberLoss(1.345);
-    case RobustLoss::Cauchy: return new ceres::CauchyLoss(2.385);
-    case RobustLoss::None: return nullptr;
+    case RobustLoss::Huber:
+      return new ceres::HuberLoss(1.345);
+    case RobustLoss::Cauchy:
+      return new ceres::CauchyLoss(2.385);
+    case RobustLoss::None:
+      return nullptr;
   }
   return nullptr;
 }
@@ -115,7 +119,7 @@ RegressionFit fit_linear_reward(const Eigen::MatrixXd& z_rows, const Eigen::Vect
     ceres::Problem problem;
     for (Eigen::Index i = 0; i < m; ++i)
       problem.AddResidualBlock(new TrialResidual(zt.col(i).data(), static_cast<int>(n), rewards[i], 1.0 / scale),
-                                make_loss(loss), &a, g.data());
+                               make_loss(loss), &a, g.data());
     ceres::Solver::Options opts;
     opts.linear_solver_type = ceres::DENSE_QR;
     opts.logging_type = ceres::SILENT;

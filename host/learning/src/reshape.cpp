@@ -76,18 +76,19 @@ void validate(const Eigen::VectorXd& g, const ReshapeOptions& o) {
   if (g.size() == 0) throw std::invalid_argument("reshape: gradient is empty (need one component per parameter)");
   if (!g.allFinite()) throw std::invalid_argument("reshape: gradient has a non-finite component");
   if (!(o.total_variance > 0.0) || !std::isfinite(o.total_variance))
-    throw std::invalid_argument("reshape: total variance C = " + std::to_string(o.total_variance) + " must be finite and > 0");
+    throw std::invalid_argument("reshape: total variance C = " + std::to_string(o.total_variance) +
+                                " must be finite and > 0");
   if (!(o.floor_variance >= 0.0))
     throw std::invalid_argument("reshape: floor = " + std::to_string(o.floor_variance) + " must be ≥ 0");
   if (o.floor_variance * static_cast<double>(g.size()) > o.total_variance * (1.0 + 1e-12))
-    throw std::invalid_argument("reshape: N·floor = " + std::to_string(o.floor_variance * static_cast<double>(g.size())) +
-                                " exceeds the total variance C = " + std::to_string(o.total_variance) +
-                                " (need floor ≤ C/N)");
+    throw std::invalid_argument(
+        "reshape: N·floor = " + std::to_string(o.floor_variance * static_cast<double>(g.size())) +
+        " exceeds the total variance C = " + std::to_string(o.total_variance) + " (need floor ≤ C/N)");
   if (o.max_dims == 0) throw std::invalid_argument("reshape: max_dims (k) must be ≥ 1");
 }
 
-double solve_from(Problem& p, std::vector<double> start, double floor, const ReshapeOptions& o, std::vector<double>& best,
-                  double best_value) {
+double solve_from(Problem& p, std::vector<double> start, double floor, const ReshapeOptions& o,
+                  std::vector<double>& best, double best_value) {
   const std::size_t k = start.size();
   nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(k));
   opt.set_min_objective(objective, &p);
@@ -116,9 +117,10 @@ double solve_from(Problem& p, std::vector<double> start, double floor, const Res
 std::vector<std::size_t> largest_first(const Eigen::VectorXd& g, std::size_t k) {
   std::vector<std::size_t> order(static_cast<std::size_t>(g.size()));
   std::iota(order.begin(), order.end(), 0);
-  std::partial_sort(order.begin(), order.begin() + static_cast<long>(k), order.end(), [&](std::size_t i, std::size_t j) {
-    return std::abs(g[static_cast<Eigen::Index>(i)]) > std::abs(g[static_cast<Eigen::Index>(j)]);
-  });
+  std::partial_sort(order.begin(), order.begin() + static_cast<long>(k), order.end(),
+                    [&](std::size_t i, std::size_t j) {
+                      return std::abs(g[static_cast<Eigen::Index>(i)]) > std::abs(g[static_cast<Eigen::Index>(j)]);
+                    });
   return order;
 }
 

@@ -19,7 +19,8 @@ void require_pair(const Eigen::VectorXd& sigmas, const Eigen::VectorXd& gradient
   require_dim(static_cast<std::size_t>(sigmas.size()), what);
   if (!sigmas.allFinite() || !gradient.allFinite() || sigmas.minCoeff() < 0.0)
     throw std::invalid_argument(std::string(what) + ": sigmas must be finite and ≥ 0 and the gradient finite");
-  if (gradient.squaredNorm() == 0.0) throw std::invalid_argument(std::string(what) + ": the gradient is zero (no direction)");
+  if (gradient.squaredNorm() == 0.0)
+    throw std::invalid_argument(std::string(what) + ": the gradient is zero (no direction)");
 }
 
 }  // namespace
@@ -44,7 +45,8 @@ double random_walk(std::size_t n) {
 double appendix_a24(std::size_t n, double baseline_error, double noise_sd, double sigma, double gradient_norm) {
   if (!(sigma > 0.0) || !(gradient_norm > 0.0))
     throw std::invalid_argument("snr::appendix_a24: sigma and the gradient norm must be > 0");
-  const double chi = (baseline_error * baseline_error + noise_sd * noise_sd) / (sigma * sigma * gradient_norm * gradient_norm);
+  const double chi =
+      (baseline_error * baseline_error + noise_sd * noise_sd) / (sigma * sigma * gradient_norm * gradient_norm);
   return gaussian_noisy(n, chi);
 }
 

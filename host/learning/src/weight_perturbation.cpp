@@ -18,7 +18,8 @@ void check_config(const WeightPerturbationConfig& c) {
   if (n == 0) throw std::invalid_argument("WeightPerturbation: initial parameters are empty (need N ≥ 1 values)");
   if (!c.initial.allFinite()) throw std::invalid_argument("WeightPerturbation: initial parameters are not all finite");
   if ((c.lower.size() != 0 && c.lower.size() != n) || (c.upper.size() != 0 && c.upper.size() != n))
-    throw std::invalid_argument("WeightPerturbation: bounds must be empty or have N = " + std::to_string(n) + " values");
+    throw std::invalid_argument("WeightPerturbation: bounds must be empty or have N = " + std::to_string(n) +
+                                " values");
   if (c.lower.size() == n && c.upper.size() == n && (c.lower.array() > c.upper.array()).any())
     throw std::invalid_argument("WeightPerturbation: a lower bound exceeds its upper bound");
   if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
@@ -43,19 +44,26 @@ std::unique_ptr<GradientEstimate> make_estimate(const WeightPerturbationConfig& 
 
 std::string to_string(SamplerKind kind) {
   switch (kind) {
-    case SamplerKind::Gaussian: return "gaussian";
-    case SamplerKind::Shell: return "shell";
-    case SamplerKind::ReshapedGaussian: return "reshaped";
-    case SamplerKind::ReshapedShell: return "reshaped-shell";
+    case SamplerKind::Gaussian:
+      return "gaussian";
+    case SamplerKind::Shell:
+      return "shell";
+    case SamplerKind::ReshapedGaussian:
+      return "reshaped";
+    case SamplerKind::ReshapedShell:
+      return "reshaped-shell";
   }
   return "?";
 }
 
 std::string to_string(BaselineMode mode) {
   switch (mode) {
-    case BaselineMode::Episodic: return "episodic";
-    case BaselineMode::Online: return "online";
-    case BaselineMode::Antithetic: return "antithetic";
+    case BaselineMode::Episodic:
+      return "episodic";
+    case BaselineMode::Online:
+      return "online";
+    case BaselineMode::Antithetic:
+      return "antithetic";
   }
   return "?";
 }
@@ -75,16 +83,21 @@ SamplerKind parse_sampler_kind(const std::string& text) {
 SamplerKind sampler_kind(const std::string& base, bool reshape) {
   if (base == to_string(SamplerKind::Gaussian)) return reshape ? SamplerKind::ReshapedGaussian : SamplerKind::Gaussian;
   if (base == to_string(SamplerKind::Shell)) return reshape ? SamplerKind::ReshapedShell : SamplerKind::Shell;
-  throw std::invalid_argument("unknown sampler '" + base + "' (expected gaussian or shell; reshape = true reshapes either)");
+  throw std::invalid_argument("unknown sampler '" + base +
+                              "' (expected gaussian or shell; reshape = true reshapes either)");
 }
 
 std::unique_ptr<Sampler> make_sampler(SamplerKind kind, std::size_t n, double sigma, double floor_fraction,
                                       std::size_t max_dims) {
   switch (kind) {
-    case SamplerKind::Gaussian: return std::make_unique<GaussianSampler>(n, sigma);
-    case SamplerKind::Shell: return std::make_unique<ShellSampler>(n, sigma);
-    case SamplerKind::ReshapedGaussian: return std::make_unique<ReshapedGaussian>(n, sigma, floor_fraction, max_dims);
-    case SamplerKind::ReshapedShell: return std::make_unique<ReshapedShell>(n, sigma, floor_fraction, max_dims);
+    case SamplerKind::Gaussian:
+      return std::make_unique<GaussianSampler>(n, sigma);
+    case SamplerKind::Shell:
+      return std::make_unique<ShellSampler>(n, sigma);
+    case SamplerKind::ReshapedGaussian:
+      return std::make_unique<ReshapedGaussian>(n, sigma, floor_fraction, max_dims);
+    case SamplerKind::ReshapedShell:
+      return std::make_unique<ReshapedShell>(n, sigma, floor_fraction, max_dims);
   }
   throw std::invalid_argument("make_sampler: unknown sampler kind");
 }
@@ -106,12 +119,28 @@ WeightPerturbation::WeightPerturbation(WeightPerturbationConfig config)
 }
 
 WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
-    : config_(o.config_), w_(o.w_), rng_(o.rng_), sampler_(o.sampler_->clone()), estimate_(o.estimate_->clone()),
-      baseline_(o.baseline_), has_baseline_(o.has_baseline_), asks_(o.asks_), tells_(o.tells_), updates_(o.updates_),
-      mirror_due_(o.mirror_due_), pair_trial_(o.pair_trial_), pair_centre_(o.pair_centre_), pair_z_(o.pair_z_),
-      partner_told_(o.partner_told_), partner_trial_(o.partner_trial_), partner_reward_(o.partner_reward_),
-      partner_weight_(o.partner_weight_), partner_z_(o.partner_z_), update_(o.update_),
-      scaled_update_(o.scaled_update_), direction_(o.direction_) {}
+    : config_(o.config_),
+      w_(o.w_),
+      rng_(o.rng_),
+      sampler_(o.sampler_->clone()),
+      estimate_(o.estimate_->clone()),
+      baseline_(o.baseline_),
+      has_baseline_(o.has_baseline_),
+      asks_(o.asks_),
+      tells_(o.tells_),
+      updates_(o.updates_),
+      mirror_due_(o.mirror_due_),
+      pair_trial_(o.pair_trial_),
+      pair_centre_(o.pair_centre_),
+      pair_z_(o.pair_z_),
+      partner_told_(o.partner_told_),
+      partner_trial_(o.partner_trial_),
+      partner_reward_(o.partner_reward_),
+      partner_weight_(o.partner_weight_),
+      partner_z_(o.partner_z_),
+      update_(o.update_),
+      scaled_update_(o.scaled_update_),
+      direction_(o.direction_) {}
 
 WeightPerturbation& WeightPerturbation::operator=(const WeightPerturbation& o) {
   if (this != &o) *this = WeightPerturbation(o);
@@ -169,7 +198,8 @@ void WeightPerturbation::withdraw(const Ask& a) {
 double WeightPerturbation::tell(const Ask& a, double reward, double weight) {
   if (!std::isfinite(reward))
     throw std::invalid_argument("WeightPerturbation::tell: reward of trial " + std::to_string(a.trial) +
-                                " is not finite (" + std::to_string(reward) + "); drop the trial instead of telling it");
+                                " is not finite (" + std::to_string(reward) +
+                                "); drop the trial instead of telling it");
   if (!(weight > 0.0 && weight <= 1.0))
     throw std::invalid_argument("WeightPerturbation::tell: weight " + std::to_string(weight) + " of trial " +
                                 std::to_string(a.trial) + " is outside (0, 1]");
@@ -180,7 +210,8 @@ double WeightPerturbation::tell(const Ask& a, double reward, double weight) {
   if ((a.kind == Ask::Kind::Mirrored && !antithetic) || (a.kind == Ask::Kind::Nominal && antithetic))
     throw std::invalid_argument("WeightPerturbation::tell: trial " + std::to_string(a.trial) + " is a " +
                                 (a.kind == Ask::Kind::Nominal ? "nominal" : "mirrored") +
-                                " ask, which a learner with the " + to_string(config_.baseline) + " baseline never asks");
+                                " ask, which a learner with the " + to_string(config_.baseline) +
+                                " baseline never asks");
   ++tells_;
   if (antithetic) {
     tell_antithetic(a, reward, weight);

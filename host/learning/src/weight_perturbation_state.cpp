@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "heave/learning/weight_perturbation.hpp"
 #include "heave/common/error.hpp"
+#include "heave/learning/weight_perturbation.hpp"
 
 namespace heave::learning {
 namespace {
@@ -34,7 +34,9 @@ Eigen::VectorXd parse_vec(const std::string& text, const std::string& what) {
   return v;
 }
 
-const char* loss_name(RobustLoss l) { return l == RobustLoss::Huber ? "huber" : l == RobustLoss::Cauchy ? "cauchy" : "none"; }
+const char* loss_name(RobustLoss l) {
+  return l == RobustLoss::Huber ? "huber" : l == RobustLoss::Cauchy ? "cauchy" : "none";
+}
 
 RobustLoss parse_loss(const std::string& s) {
   if (s == "huber") return RobustLoss::Huber;

@@ -1,19 +1,19 @@
 // Learn config: TOML in, validated LearnConfig out, and back to TOML for the run directory.
+#include "heave/session/config.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <vector>
-
-#include "heave/session/config.hpp"
 
 #include "heave/config/toml_section.hpp"
 #include "heave/learning/weight_perturbation.hpp"
 
 namespace heave::session {
 
-using config::TomlSection;
 using config::parse_toml;
 using config::read_config_file;
+using config::TomlSection;
 namespace {
 
 [[noreturn]] void fail(std::string_view source, const std::string& key, const std::string& what) {
@@ -36,7 +36,8 @@ void read_policy(TomlSection&& sec, std::string_view src, PolicyConfig& p) {
   if (t.contains("start")) {
     sec.string("start", p.start_name);
     const auto preset = parse_preset(p.start_name);
-    if (!preset) fail(src, "policy.start", "'" + p.start_name + "' is not a preset (expected sine, square or triangle)");
+    if (!preset)
+      fail(src, "policy.start", "'" + p.start_name + "' is not a preset (expected sine, square or triangle)");
     p.start = Waveform::preset_params(*preset);
   }
   if (const toml::node* n = t.get("params")) {
@@ -45,7 +46,8 @@ void read_policy(TomlSection&& sec, std::string_view src, PolicyConfig& p) {
       fail(src, "policy.params", "expected an array of exactly 5 numbers (knots 1..5)");
     for (std::size_t i = 0; i < a->size(); ++i) {
       const auto v = (*a)[i].value<double>();
-      if (!v || !std::isfinite(*v)) fail(src, "policy.params", "element " + std::to_string(i) + " is not a finite number");
+      if (!v || !std::isfinite(*v))
+        fail(src, "policy.params", "element " + std::to_string(i) + " is not a finite number");
       p.start[i] = *v;
     }
     p.start_name = "custom";
@@ -60,19 +62,26 @@ void read_trial(TomlSection&& sec, std::string_view src, TrialConfig& c) {
       .string("transient", mode)
       .reject_unknown();
   if (mode.empty()) return;
-  if (mode == "use") c.transient = TransientMode::Use;
-  else if (mode == "downweight") c.transient = TransientMode::DownWeight;
-  else if (mode == "skip") c.transient = TransientMode::Skip;
-  else fail(src, "trial.transient", "'" + mode + "' (expected use, downweight or skip)");
+  if (mode == "use")
+    c.transient = TransientMode::Use;
+  else if (mode == "downweight")
+    c.transient = TransientMode::DownWeight;
+  else if (mode == "skip")
+    c.transient = TransientMode::Skip;
+  else
+    fail(src, "trial.transient", "'" + mode + "' (expected use, downweight or skip)");
 }
 
 }  // namespace
 
 std::string_view transient_mode_name(TransientMode m) {
   switch (m) {
-    case TransientMode::Use: return "use";
-    case TransientMode::DownWeight: return "downweight";
-    case TransientMode::Skip: return "skip";
+    case TransientMode::Use:
+      return "use";
+    case TransientMode::DownWeight:
+      return "downweight";
+    case TransientMode::Skip:
+      return "skip";
   }
   return "use";
 }
@@ -181,24 +190,35 @@ std::string to_toml(const LearnConfig& c) {
   for (double p : c.policy.start) start.push_back(p);
   toml::table root{
       {"run_id", c.run_id},
-      {"policy", toml::table{{"period_s", c.policy.period_s}, {"amplitude_m", c.policy.amplitude_m},
-                             {"params", start}, {"max_amplitude_m", c.policy.limits.max_amplitude_m},
+      {"policy", toml::table{{"period_s", c.policy.period_s},
+                             {"amplitude_m", c.policy.amplitude_m},
+                             {"params", start},
+                             {"max_amplitude_m", c.policy.limits.max_amplitude_m},
                              {"max_speed_mps", c.policy.limits.max_speed_mps},
                              {"max_accel_mps2", c.policy.limits.max_accel_mps2}}},
-      {"trial", toml::table{{"flaps_per_trial", c.trial.flaps_per_trial}, {"settle_flaps", c.trial.settle_flaps},
+      {"trial", toml::table{{"flaps_per_trial", c.trial.flaps_per_trial},
+                            {"settle_flaps", c.trial.settle_flaps},
                             {"transient", std::string(transient_mode_name(c.trial.transient))},
                             {"transient_weight", c.trial.transient_weight}}},
-      {"learner", toml::table{{"sampler", c.learner.sampler}, {"reshape", c.learner.reshape},
-                              {"sigma", c.learner.sigma}, {"learning_rate", c.learner.learning_rate},
-                              {"baseline", c.learner.baseline}, {"baseline_decay", c.learner.baseline_decay},
+      {"learner", toml::table{{"sampler", c.learner.sampler},
+                              {"reshape", c.learner.reshape},
+                              {"sigma", c.learner.sigma},
+                              {"learning_rate", c.learner.learning_rate},
+                              {"baseline", c.learner.baseline},
+                              {"baseline_decay", c.learner.baseline_decay},
                               {"knot_bound", c.learner.knot_bound},
                               {"seed", static_cast<std::int64_t>(c.learner.seed)}}},
-      {"stop", toml::table{{"max_flaps", c.stop.max_flaps}, {"convergence_window", c.stop.convergence_window},
+      {"stop", toml::table{{"max_flaps", c.stop.max_flaps},
+                           {"convergence_window", c.stop.convergence_window},
                            {"convergence_tol", c.stop.convergence_tol}}},
-      {"link", toml::table{{"lcm_url", c.link.lcm_url}, {"policy_channel", c.link.policy_channel},
-                           {"command_channel", c.link.command_channel}, {"trial_channel", c.link.trial_channel},
-                           {"status_channel", c.link.status_channel}, {"heartbeat_s", c.link.heartbeat_s},
-                           {"rig_timeout_s", c.link.rig_timeout_s}, {"trial_timeout_s", c.link.trial_timeout_s},
+      {"link", toml::table{{"lcm_url", c.link.lcm_url},
+                           {"policy_channel", c.link.policy_channel},
+                           {"command_channel", c.link.command_channel},
+                           {"trial_channel", c.link.trial_channel},
+                           {"status_channel", c.link.status_channel},
+                           {"heartbeat_s", c.link.heartbeat_s},
+                           {"rig_timeout_s", c.link.rig_timeout_s},
+                           {"trial_timeout_s", c.link.trial_timeout_s},
                            {"center_timeout_s", c.link.center_timeout_s},
                            {"max_fault_clears", c.link.max_fault_clears},
                            {"key_file", c.link.key_file}}},  // the path only, never the key

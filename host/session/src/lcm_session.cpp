@@ -4,9 +4,9 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "heave/common/lcm_subscribe.hpp"
-#include "heave/common/error.hpp"
 #include "heave/common/clock.hpp"
+#include "heave/common/error.hpp"
+#include "heave/common/lcm_subscribe.hpp"
 
 namespace heave::session {
 namespace {
@@ -52,7 +52,7 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
   lcm::LCM lcm(url);
   if (!lcm.good())
     throw heave::Error("cannot open LCM at '" + url +
-                             "' (expected e.g. udpm://239.255.76.67:7667?ttl=0; a udpm URL needs a multicast route)");
+                       "' (expected e.g. udpm://239.255.76.67:7667?ttl=0; a udpm URL needs a multicast route)");
   std::optional<heave::auth::Key> key;
   if (!link.key_file.empty()) key = heave::auth::load_key_file(link.key_file);  // refuses a readable-by-others file
   LcmRigPort port(lcm, link, std::move(key));

@@ -154,14 +154,18 @@ std::vector<fs::path> plot_runs(const std::vector<fs::path>& run_dirs, const fs:
   write_waveform_data(runs[0], wave_dat);
   std::ofstream gp(out_dir / "plot.gp");
   gp << "set terminal pngcairo size 900,560 enhanced font 'Sans,11'\nset grid\nset key bottom right\n";
-  gp << "set output " << gp_string(curve_png) << "\nset xlabel 'flap'\nset ylabel 'reward (inverse cost of transport)'\n";
+  gp << "set output " << gp_string(curve_png)
+     << "\nset xlabel 'flap'\nset ylabel 'reward (inverse cost of transport)'\n";
   if (runs.size() == 1) {
     gp << "set title 'Learning curve: " << runs[0].name << "'\n";
-    gp << "plot " << gp_string(curve_dat) << " using 1:2 with points pt 7 ps 0.3 lc rgb '#9999cc' title 'reward per trial', \\\n"
+    gp << "plot " << gp_string(curve_dat)
+       << " using 1:2 with points pt 7 ps 0.3 lc rgb '#9999cc' title 'reward per trial', \\\n"
        << "     '' using 1:3 with lines lw 2 lc rgb '#cc3333' title 'moving average (" << kWindow << ")'\n";
   } else {
     gp << "set title 'Learning curve: mean of " << runs.size() << " runs, +/- 1 std'\n";
-    gp << "plot " << gp_string(curve_dat) << " using 1:($2-$3):($2+$3) with filledcurves fs transparent solid 0.25 lc rgb '#3366cc' title '+/- 1 std', \\\n"
+    gp << "plot " << gp_string(curve_dat)
+       << " using 1:($2-$3):($2+$3) with filledcurves fs transparent solid 0.25 lc rgb '#3366cc' title '+/- 1 std', "
+          "\\\n"
        << "     '' using 1:2 with lines lw 2 lc rgb '#3366cc' title 'mean moving average (" << kWindow << ")', \\\n"
        << "     '' every 50 using 1:2:3 with yerrorbars pt 7 ps 0.5 lc rgb '#333333' notitle\n";
   }

@@ -10,8 +10,10 @@ std::string clock_text(double s) {
   if (!(s >= 0.0)) return "--:--";
   const long t = static_cast<long>(s + 0.5);
   char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%02ld:%02ld", t / 60, t % 60);
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%02ld:%02ld", t / 60, t % 60);
   return buf;
 }
 
@@ -20,14 +22,18 @@ std::string clock_text(double s) {
 bool is_terminal(std::FILE* f) { return ::isatty(::fileno(f)) == 1; }
 
 ProgressPrinter::ProgressPrinter(std::FILE* out, bool live, int plain_every, bool quiet)
-    : out_(out), live_(live), plain_every_(plain_every > 0 ? plain_every : 1), quiet_(quiet),
+    : out_(out),
+      live_(live),
+      plain_every_(plain_every > 0 ? plain_every : 1),
+      quiet_(quiet),
       t0_(std::chrono::steady_clock::now()) {}
 
 ProgressPrinter::~ProgressPrinter() { finish(); }
 
 std::string ProgressPrinter::line(const Progress& p) const {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  const double remaining = p.flaps > 0 ? elapsed / static_cast<double>(p.flaps) * static_cast<double>(p.max_flaps - p.flaps) : -1.0;
+  const double remaining =
+      p.flaps > 0 ? elapsed / static_cast<double>(p.flaps) * static_cast<double>(p.max_flaps - p.flaps) : -1.0;
   char buf[256];
   std::snprintf(buf, sizeof buf, "flap %5lld/%lld  reward %.4f  avg50 %.4f  best %.4f  elapsed %s  remaining %s",
                 static_cast<long long>(p.flaps), static_cast<long long>(p.max_flaps), p.last_reward, p.moving_average,

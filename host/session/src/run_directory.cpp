@@ -1,6 +1,5 @@
 // The run directory: config as run, append-only LCM event log, CSVs, notes and atomic checkpoints.
 #include "heave/session/run_directory.hpp"
-#include "heave/common/clock.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,6 +10,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include "heave/common/clock.hpp"
 
 namespace heave::session {
 namespace fs = std::filesystem;
@@ -246,10 +247,14 @@ std::vector<LoggedEvent> RunDirectory::read_log(const fs::path& log_path, const 
     ev.timestamp_us = e->timestamp;
     ev.channel = e->channel;
     bool ok = false;
-    if (e->channel == ch.policy) ok = decode_into(*e, ev.policy), ev.kind = LoggedEvent::Kind::Policy;
-    else if (e->channel == ch.trial) ok = decode_into(*e, ev.trial), ev.kind = LoggedEvent::Kind::Trial;
-    else if (e->channel == ch.command) ok = decode_into(*e, ev.command), ev.kind = LoggedEvent::Kind::Command;
-    else if (e->channel == ch.status) ok = decode_into(*e, ev.status), ev.kind = LoggedEvent::Kind::Status;
+    if (e->channel == ch.policy)
+      ok = decode_into(*e, ev.policy), ev.kind = LoggedEvent::Kind::Policy;
+    else if (e->channel == ch.trial)
+      ok = decode_into(*e, ev.trial), ev.kind = LoggedEvent::Kind::Trial;
+    else if (e->channel == ch.command)
+      ok = decode_into(*e, ev.command), ev.kind = LoggedEvent::Kind::Command;
+    else if (e->channel == ch.status)
+      ok = decode_into(*e, ev.status), ev.kind = LoggedEvent::Kind::Status;
     if (!ok) ev.kind = LoggedEvent::Kind::Other;
     out.push_back(std::move(ev));
   }

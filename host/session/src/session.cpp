@@ -2,20 +2,20 @@
 // and resume) lives in session_state.cpp.
 #include "heave/session/session.hpp"
 
-#include "heave/common/messages.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+
+#include "heave/common/messages.hpp"
 
 namespace heave::session {
 namespace {
 
 constexpr std::size_t kAverageWindow = 50;
 constexpr double kClearWait_s = 2.0;  // CLEAR_FAULT not taken within this: try again or give up
+using heave::command_t;
 using heave::status_t;
 using heave::trial_t;
-using heave::command_t;
 
 std::string fmt(const char* f, double a) {
   char buf[64];
@@ -27,27 +27,42 @@ std::string fmt(const char* f, double a) {
 
 const char* flap_use_name(FlapUse u) {
   switch (u) {
-    case FlapUse::Counted: return "counted";
-    case FlapUse::Settle: return "settle";
-    case FlapUse::TransientSkipped: return "transient-skipped";
-    case FlapUse::Repeat: return "repeat";
-    case FlapUse::Foreign: return "foreign";
-    case FlapUse::Paused: return "paused";
+    case FlapUse::Counted:
+      return "counted";
+    case FlapUse::Settle:
+      return "settle";
+    case FlapUse::TransientSkipped:
+      return "transient-skipped";
+    case FlapUse::Repeat:
+      return "repeat";
+    case FlapUse::Foreign:
+      return "foreign";
+    case FlapUse::Paused:
+      return "paused";
   }
   return "?";
 }
 
 const char* Session::phase_name(Phase p) {
   switch (p) {
-    case Phase::WaitRig: return "wait-rig";
-    case Phase::Clearing: return "clearing";
-    case Phase::Centering: return "centering";
-    case Phase::Priming: return "priming";
-    case Phase::Running: return "running";
-    case Phase::Paused: return "paused";
-    case Phase::Stopping: return "stopping";
-    case Phase::Done: return "done";
-    case Phase::Failed: return "failed";
+    case Phase::WaitRig:
+      return "wait-rig";
+    case Phase::Clearing:
+      return "clearing";
+    case Phase::Centering:
+      return "centering";
+    case Phase::Priming:
+      return "priming";
+    case Phase::Running:
+      return "running";
+    case Phase::Paused:
+      return "paused";
+    case Phase::Stopping:
+      return "stopping";
+    case Phase::Done:
+      return "done";
+    case Phase::Failed:
+      return "failed";
   }
   return "?";
 }
@@ -73,7 +88,10 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
 }
 
 Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, SessionObserver* observer)
-    : config_(config), dir_(dir), rig_(rig), observer_(observer),
+    : config_(config),
+      dir_(dir),
+      rig_(rig),
+      observer_(observer),
       learner_(std::make_unique<heave::learning::WeightPerturbation>(learner_config(config))) {
   run_id_ = config_.run_id != 0 ? config_.run_id : now_utime();
   // Wall-clock based, so a resumed host's commands still count as newer than the old host's.
@@ -117,7 +135,8 @@ std::int64_t Session::new_candidate() {
   // (the same as the rig never having run it; an antithetic pair starts again).
   for (int tries = 0;; ++tries) {
     c.ask = learner_->ask();
-    const Waveform::Params p = Waveform::to_params({c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())});
+    const Waveform::Params p =
+        Waveform::to_params({c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())});
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
     ++host_rejected_;
@@ -200,7 +219,10 @@ void Session::on_status(const status_t& s, double now_s) {
     case Phase::Paused:
       if (s.state == status_t::FAULT || s.state == status_t::ESTOP) {
         if (phase_ == Phase::Clearing) break;  // CLEAR_FAULT sent, waiting for it to take
-        if (stop_requested_) { set_phase(Phase::Done, "stopped while the rig was faulted"); break; }
+        if (stop_requested_) {
+          set_phase(Phase::Done, "stopped while the rig was faulted");
+          break;
+        }
         if (fault_clears_ >= config_.link.max_fault_clears) {
           outcome_ = "rig fault not cleared (" + std::to_string(fault_clears_) + " clears used): " + s.fault_message;
           set_phase(Phase::Failed, outcome_);
@@ -221,13 +243,16 @@ void Session::on_status(const status_t& s, double now_s) {
       }
       break;
     case Phase::Centering:
-      if (s.state == status_t::READY) set_phase(Phase::Priming, "rig centred");
-      else if (s.state == status_t::FAULT || s.state == status_t::ESTOP) set_phase(Phase::Paused, "fault while centring");
+      if (s.state == status_t::READY)
+        set_phase(Phase::Priming, "rig centred");
+      else if (s.state == status_t::FAULT || s.state == status_t::ESTOP)
+        set_phase(Phase::Paused, "fault while centring");
       break;
     case Phase::Priming:
       break;
     case Phase::Running:
-      if (late_hold_ && s.state == status_t::RUNNING && s.policy_seq > last_flap_seq_ && candidates_.count(s.policy_seq)) {
+      if (late_hold_ && s.state == status_t::RUNNING && s.policy_seq > last_flap_seq_ &&
+          candidates_.count(s.policy_seq)) {
         late_hold_ = false;  // the late policy (or a later one) is running now
         drop_skipped_before(s.policy_seq);
         maybe_send_next(now_s);
@@ -285,8 +310,10 @@ void Session::on_trial(const trial_t& m, double now_s) {
   if (dir_) dir_->log_trial(m);  // on disk before anything uses it
   process_flap(m, false);
   check_stop();
-  if (phase_ == Phase::Running && !stop_requested_) maybe_send_next(now_s);
-  else checkpoint();
+  if (phase_ == Phase::Running && !stop_requested_)
+    maybe_send_next(now_s);
+  else
+    checkpoint();
   if (stop_requested_ && (phase_ == Phase::Running || phase_ == Phase::Priming)) begin_stop(stop_reason_, now_s);
 }
 
@@ -311,7 +338,8 @@ void Session::process_flap(const trial_t& m, bool replay) {
   // policy runs before sending another (else the late one could be overwritten unseen).
   if (use == FlapUse::Repeat && repeat_of_last) late_hold_ = true;
   last_flap_seq_ = m.policy_seq;
-  if (c && (m.flags & int32_t{trial_t::POLICY_LATE})) note("late policy: the rig repeated seq " + std::to_string(m.policy_seq));
+  if (c && (m.flags & int32_t{trial_t::POLICY_LATE}))
+    note("late policy: the rig repeated seq " + std::to_string(m.policy_seq));
   if (use == FlapUse::Counted && std::isfinite(m.reward)) {
     c->sum_w += weight;
     c->sum_wr += weight * m.reward;
@@ -432,8 +460,10 @@ void Session::poll(double now_s) {
   now_s_ = now_s;
   if (finished()) return;
   if (stop_requested_) {
-    if (phase_ == Phase::Running || phase_ == Phase::Priming || phase_ == Phase::Centering) begin_stop(stop_reason_, now_s);
-    else if (phase_ == Phase::WaitRig || phase_ == Phase::Clearing || phase_ == Phase::Paused) set_phase(Phase::Done, stop_reason_);
+    if (phase_ == Phase::Running || phase_ == Phase::Priming || phase_ == Phase::Centering)
+      begin_stop(stop_reason_, now_s);
+    else if (phase_ == Phase::WaitRig || phase_ == Phase::Clearing || phase_ == Phase::Paused)
+      set_phase(Phase::Done, stop_reason_);
   }
   if (now_s - last_heartbeat_s_ >= config_.link.heartbeat_s) command(command_t::HEARTBEAT, now_s);
   const double stop_timeout_s = 5.0 * config_.policy.period_s + config_.link.rig_timeout_s;

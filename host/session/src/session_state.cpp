@@ -81,8 +81,7 @@ std::string Session::save_state() const {
         {"told", c.told},
     });
   }
-  toml::table root{{"session", session}, {"learner", toml::table{{"state", learner_->save()}}},
-                   {"candidate", cands}};
+  toml::table root{{"session", session}, {"learner", toml::table{{"state", learner_->save()}}}, {"candidate", cands}};
   std::ostringstream os;
   os << "# heave learn checkpoint: session and learner state after the last flap.\n" << root << "\n";
   return os.str();
@@ -156,13 +155,14 @@ void Session::checkpoint() {
 std::unique_ptr<Session> Session::resume(RunDirectory& dir, RigPort& rig, SessionObserver* observer) {
   const auto text = dir.read_checkpoint();
   if (!text)
-    throw RunDirError(dir.path().string() + ": no checkpoint.toml, so the run never sent a policy; "
+    throw RunDirError(dir.path().string() +
+                      ": no checkpoint.toml, so the run never sent a policy; "
                       "start a new run instead of --resume");
   auto s = std::make_unique<Session>(dir.config(), &dir, rig, observer);
   s->restore_state(*text);
   s->progress_.max_flaps = dir.config().stop.max_flaps;
-  LogChannels ch{dir.config().link.policy_channel, dir.config().link.command_channel,
-                 dir.config().link.trial_channel, dir.config().link.status_channel};
+  LogChannels ch{dir.config().link.policy_channel, dir.config().link.command_channel, dir.config().link.trial_channel,
+                 dir.config().link.status_channel};
   const auto events = RunDirectory::read_log(dir.path() / RunDirectory::kLogFile, ch);
   std::int64_t trials_in_log = 0, max_seq = 0;
   for (const auto& e : events) {

@@ -3,9 +3,9 @@
 // stroke, a yoke that never stops, and a crank that never turns.
 #include "heave/rig/centering_controller.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "heave/rig/control_law.hpp"
 

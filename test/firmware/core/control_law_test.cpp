@@ -1,9 +1,9 @@
 #include "heave/rig/control_law.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig {
 namespace {

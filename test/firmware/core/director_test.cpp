@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <heave/command_t.hpp>
+#include "heave/command_t.hpp"
 
 namespace heave::rig {
 namespace {

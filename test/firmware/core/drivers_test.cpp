@@ -1,12 +1,14 @@
 #include "heave/rig/drivers.hpp"
 
-#include <gtest/gtest.h>
 #include <linux/can/error.h>
 
 #include <cmath>
-#include <heave/common/can_frames.hpp>
 #include <limits>
 #include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "heave/common/can_frames.hpp"
 
 namespace heave::rig {
 namespace {

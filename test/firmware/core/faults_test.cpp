@@ -2,8 +2,6 @@
 // people reading HEAVE_STATUS, so they are pinned here code by code.
 #include "heave/rig/faults.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cctype>
 #include <cstdint>
 #include <iterator>
@@ -11,6 +9,8 @@
 #include <set>
 #include <string>
 #include <string_view>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig {
 namespace {
@@ -75,8 +75,7 @@ TEST(Faults, NamesAreDistinctUpperSnakeCaseAndLookUpTheirCode) {
     const FaultInfo& fi = fault_info(static_cast<FaultCode>(i));
     ASSERT_FALSE(fi.name.empty()) << i;
     EXPECT_TRUE(names.insert(fi.name).second) << "duplicate name " << fi.name;
-    for (char ch : fi.name)
-      EXPECT_TRUE(std::isupper(static_cast<unsigned char>(ch)) || ch == '_') << fi.name;
+    for (char ch : fi.name) EXPECT_TRUE(std::isupper(static_cast<unsigned char>(ch)) || ch == '_') << fi.name;
     // Searching the table by name finds this code and no other.
     int found = -1, hits = 0;
     for (int j = 0; j < kNumFaultCodes; ++j) {
@@ -141,9 +140,8 @@ TEST(Faults, FormatKeepsExtremeValuesWhole) {
   // Non-finite and 64-bit extremes must not truncate the message's fixed buffer.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::int64_t big = std::numeric_limits<std::int64_t>::max();
-  const std::string msg = format_fault(
-      FaultRecord{FaultCode::NonFinite, nan, -std::numeric_limits<double>::max(), big,
-                  std::numeric_limits<std::int32_t>::min()});
+  const std::string msg = format_fault(FaultRecord{FaultCode::NonFinite, nan, -std::numeric_limits<double>::max(), big,
+                                                   std::numeric_limits<std::int32_t>::min()});
   EXPECT_TRUE(contains(msg, "value nan")) << msg;
   EXPECT_TRUE(contains(msg, "limit -1.79769e+308")) << msg;
   EXPECT_TRUE(contains(msg, "detail -2147483648")) << msg;

@@ -1,9 +1,9 @@
 #include "heave/rig/reward_calculator.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <numbers>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig {
 namespace {

@@ -1,12 +1,12 @@
 // The 1 kHz tick must never allocate: a global operator new hook counts every allocation made
 // while RigCore::tick / on_frame run, over 100,000 ticks covering centering, running with a new
 // policy every period, stop, a fault and its clearing.
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cstdlib>
 #include <new>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "rig_harness.hpp"
 

@@ -1,10 +1,12 @@
 // RigCore end to end against the scripted MockRig: centering, policy execution and swaps, reward
 // bookkeeping, stop, e-stop, and every fault's detection and documented action.
-#include <gtest/gtest.h>
 #include <linux/can/error.h>
 
-#include <heave/common/reward_integrator.hpp>
 #include <limits>
+
+#include <gtest/gtest.h>
+
+#include "heave/common/reward_integrator.hpp"
 
 #include "rig_harness.hpp"
 

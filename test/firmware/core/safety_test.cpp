@@ -1,10 +1,10 @@
 // Every Safety check on its own: detection, and no false alarm just inside the limit.
 #include "heave/rig/safety.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig {
 namespace {

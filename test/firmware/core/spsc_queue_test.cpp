@@ -1,8 +1,8 @@
 #include "heave/rig/spsc_queue.hpp"
 
-#include <gtest/gtest.h>
-
 #include <thread>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig {
 namespace {

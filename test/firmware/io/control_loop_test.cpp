@@ -1,19 +1,19 @@
 // ControlLoop: timing histograms, lockstep answers and timeouts, safe stop on a stop request.
 #include "heave/rig/io/control_loop.hpp"
 
-#include <gtest/gtest.h>
-
 #include <poll.h>
 
 #include <atomic>
 #include <thread>
 
+#include <gtest/gtest.h>
+
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_frames.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/faults.hpp"
-#include "heave/rig/rig_core.hpp"
 #include "heave/rig/io/wakeup.hpp"
+#include "heave/rig/rig_core.hpp"
 
 namespace heave::rig::io {
 namespace {
@@ -135,7 +135,8 @@ TEST(ControlLoop, WakesTheLinkOnceWhenTheRawQueueReachesAQuarter) {
   for (int i = 0; i < 100; ++i) loop.step();
   EXPECT_FALSE(readable(wakeup)) << "signalled again while still above the mark";
   heave::raw_sample_t r;
-  while (core.pop_raw(r)) {}  // the link drained the queue
+  while (core.pop_raw(r)) {
+  }  // the link drained the queue
   for (int i = 0; i < mark; ++i) loop.step();
   EXPECT_TRUE(wakeup.drain()) << "a second crossing must signal again";
   EXPECT_EQ(core.trials_waiting(), 0u) << "at rest (READY) no trial is produced";

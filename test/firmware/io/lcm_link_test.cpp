@@ -2,21 +2,21 @@
 // in-process provider memq:// (the real LCM library, no network).
 #include "heave/rig/io/lcm_link.hpp"
 
-#include <gtest/gtest.h>
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/status_t.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <cstdint>
 #include <random>
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/command_t.hpp"
+#include "heave/common/lcm_subscribe.hpp"
+#include "heave/policy_t.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/rig_core.hpp"
-#include "heave/common/lcm_subscribe.hpp"
+#include "heave/status_t.hpp"
 
 namespace heave::rig::io {
 namespace {
@@ -66,7 +66,8 @@ TEST(LcmLinkDecode, WrongFingerprintIsNamed) {
 
 TEST(LcmLinkDecode, OversizedAndShortMessagesAreNamed) {
   std::vector<std::uint8_t> big(5000, 0);
-  EXPECT_NE(check_policy_bytes(big.data(), big.size(), 4096).value_or("").find("exceeds the limit of 4096"), std::string::npos);
+  EXPECT_NE(check_policy_bytes(big.data(), big.size(), 4096).value_or("").find("exceeds the limit of 4096"),
+            std::string::npos);
   std::vector<std::uint8_t> tiny(7, 0);
   EXPECT_NE(check_command_bytes(tiny.data(), tiny.size(), 4096).value_or("").find("too short"), std::string::npos);
 }
@@ -115,7 +116,8 @@ class LcmLinkTest : public ::testing::Test {
   // Delivers everything queued in memq and publishes a status that the sink then receives.
   void pump() {
     for (int i = 0; i < 4; ++i) link_.service(0);
-    while (link_.lcm().handleTimeout(0) > 0) {}
+    while (link_.lcm().handleTimeout(0) > 0) {
+    }
   }
   void publish_raw(const std::string& channel, const std::vector<std::uint8_t>& b) {
     link_.lcm().publish(channel, b.data(), static_cast<unsigned>(b.size()));

@@ -2,20 +2,23 @@
 // round trip, a damaged or cut file refused with the fix named, a failed rewrite that keeps the
 // guard in memory, and through LcmLink a command or a policy recorded before a rig restart refused
 // after it.
-#include <gtest/gtest.h>
-#include <heave/command_t.hpp>
-#include <heave/common/waveform.hpp>
-#include <heave/policy_t.hpp>
-#include "heave/auth/auth.hpp"
-#include <lcm/lcm-cpp.hpp>
+#include "heave/rig/io/replay_guard.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "heave/auth/auth.hpp"
+#include "heave/command_t.hpp"
+#include "heave/common/waveform.hpp"
+#include "heave/policy_t.hpp"
 #include "heave/rig/io/lcm_link.hpp"
-#include "heave/rig/io/replay_guard.hpp"
+
 #include "rig_harness.hpp"
 
 namespace heave::rig::io {
@@ -54,12 +57,14 @@ TEST(ReplayGuard, RefusesSeqsNotAboveTheLastAccepted) {
   EXPECT_EQ(g.check_policy(8, 1), std::nullopt) << "no run named yet: another run's policy goes on to the core";
   EXPECT_TRUE(g.accept_command(10, 5, false));  // e.g. a HEARTBEAT of run 5: names no run
   EXPECT_FALSE(g.has_run());
-  EXPECT_NE(g.check_command(10).value_or("").find("replayed: command seq 10 is not above the last accepted seq 10"), std::string::npos);
+  EXPECT_NE(g.check_command(10).value_or("").find("replayed: command seq 10 is not above the last accepted seq 10"),
+            std::string::npos);
   EXPECT_EQ(g.check_command(11), std::nullopt);
   EXPECT_NE(g.check_policy(7, 2).value_or("").find("replayed: seq 2 of run 7"), std::string::npos);
   EXPECT_EQ(g.check_policy(7, 4), std::nullopt);
   EXPECT_TRUE(g.accept_command(11, 7, true));  // CENTER of run 7
-  EXPECT_NE(g.check_policy(8, 1).value_or("").find("run 8 is not the run 7 of the last accepted CENTER/START"), std::string::npos);
+  EXPECT_NE(g.check_policy(8, 1).value_or("").find("run 8 is not the run 7 of the last accepted CENTER/START"),
+            std::string::npos);
   EXPECT_EQ(g.check_policy(7, 4), std::nullopt);
 }
 
@@ -96,7 +101,7 @@ TEST(ReplayGuard, ADamagedStateFileIsRefusedNamingTheFileAndTheFix) {
         std::string("heave-replay-guard 1 0 -1 -1 1 5\n"), std::string("heave-replay-guard 1 0 -1 -1 1 5 0 -1 extra\n"),
         std::string("heave-replay-guard 1 3 -1 -1 1 5 0 -1\n"), std::string("heave-replay-guard 1 0 -1 -1 x 5 0 -1\n"),
         good + "\n", good + "second line\n", std::string(300, '7') + "\n",
-        good.substr(0, good.size() - 1),  // no newline: a write cut short...
+        good.substr(0, good.size() - 1),     // no newline: a write cut short...
         good.substr(0, good.size() - 2)}) {  // ...inside the last number: RUN 4 would parse
     write(f, text);
     const std::string msg = thrown_by(f);

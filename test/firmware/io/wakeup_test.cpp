@@ -1,11 +1,12 @@
 // Wakeup: the eventfd through which the control loop wakes the LCM thread.
 #include "heave/rig/io/wakeup.hpp"
 
-#include <gtest/gtest.h>
 #include <poll.h>
 
 #include <chrono>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 namespace heave::rig::io {
 namespace {

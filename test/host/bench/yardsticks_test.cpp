@@ -2,20 +2,21 @@
 // presets as the thesis found (§5.2; docs/sim.md §4), learning_rate_scale() is the ratio of start
 // rewards (exactly 1 for the rigid wing at its own period), and best_noise_free() beats every preset
 // it starts from within its evaluation budget.
-#include <gtest/gtest.h>
+#include "heave/bench/yardsticks.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 
-#include "heave/bench/yardsticks.hpp"
+#include <gtest/gtest.h>
+
 #include "heave/common/rig_spec.hpp"
 
 namespace heave::bench {
 namespace {
 
-constexpr double kT = rig_spec::kNominalPeriod_s;  // 1 s
+constexpr double kT = rig_spec::kNominalPeriod_s;     // 1 s
 constexpr double kA = rig_spec::kNominalAmplitude_m;  // 0.05 m
 
 double preset_reward(sim::Wing wing, Preset p, double period_s = kT) {
@@ -69,7 +70,8 @@ TEST(Yardsticks, BestNoiseFreeBeatsEveryPresetWithinItsBudget) {
   const Waveform w(best.params, kT, kA);
   EXPECT_TRUE(w.well_formed());
   EXPECT_TRUE(w.validate(WaveformLimits{}).empty());
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(noise_free_reward(sim::Wing::Rigid, w)), std::bit_cast<std::uint64_t>(best.reward));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(noise_free_reward(sim::Wing::Rigid, w)),
+            std::bit_cast<std::uint64_t>(best.reward));
 }
 
 TEST(Yardsticks, ABudgetBelowTheInitialModelIsStillKept) {

@@ -1,13 +1,13 @@
 // MomentumEstimate (gradient_estimate.hpp, thesis §4.3.1.2): the first informative update seeds m,
 // then m <- beta m + (1 - beta) u exactly; updates without information are ignored; the text state
 // is exact (counter included); bad decays, sizes and texts are refused; clones are independent.
-#include <gtest/gtest.h>
-
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "heave/learning/gradient_estimate.hpp"
 

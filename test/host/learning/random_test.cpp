@@ -1,9 +1,9 @@
 // Portable seeded random numbers.
-#include <gtest/gtest.h>
+#include "heave/learning/random.hpp"
 
 #include <cmath>
 
-#include "heave/learning/random.hpp"
+#include <gtest/gtest.h>
 
 namespace heave::learning {
 namespace {

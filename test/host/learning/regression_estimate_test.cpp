@@ -1,10 +1,9 @@
-// Ceres robust regression r ≈ a + gᵀz (issue 5 test 8) and the momentum estimate.
-#include <gtest/gtest.h>
-
+// Ceres robust regression r ≈ a + gᵀz (thesis §4.3.1.2) and the momentum estimate.
 #include <cmath>
 #include <cstdio>
 
 #include <Eigen/Cholesky>
+#include <gtest/gtest.h>
 
 #include "heave/learning/gradient_estimate.hpp"
 #include "heave/learning/random.hpp"
@@ -22,7 +21,8 @@ Data make_data(Rng& rng, const Eigen::VectorXd& g, double a, int m, double noise
   for (int i = 0; i < m; ++i) {
     for (Eigen::Index j = 0; j < g.size(); ++j) d.z(i, j) = 0.1 * rng.normal();
     d.r[i] = a + g.dot(d.z.row(i).transpose()) + noise_sd * rng.normal();
-    if (rng.uniform01() < outlier_fraction) d.r[i] += (rng.uniform01() < 0.5 ? -1.0 : 1.0) * (2.0 + 3.0 * rng.uniform01());
+    if (rng.uniform01() < outlier_fraction)
+      d.r[i] += (rng.uniform01() < 0.5 ? -1.0 : 1.0) * (2.0 + 3.0 * rng.uniform01());
   }
   return d;
 }

@@ -1,12 +1,14 @@
-// Reshaping the Gaussian by SLSQP on eq. 4.16 (issue 5 tests 5 and 7).
-#include <gtest/gtest.h>
+// Reshaping the Gaussian by SLSQP on eq. 4.16 (thesis §4.3.1): constraints, optimality, and the
+// better first update.
+#include "heave/learning/reshape.hpp"
 
 #include <cmath>
 #include <cstdio>
 
+#include <gtest/gtest.h>
+
 #include "heave/learning/gaussian_sampler.hpp"
 #include "heave/learning/random.hpp"
-#include "heave/learning/reshape.hpp"
 #include "heave/learning/reshaped_gaussian.hpp"
 #include "heave/learning/reshaped_shell.hpp"
 #include "heave/learning/snr.hpp"

@@ -1,7 +1,7 @@
 // Gaussian and shell samplers.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "heave/learning/gaussian_sampler.hpp"
 #include "heave/learning/shell_sampler.hpp"

@@ -1,15 +1,16 @@
-// The SNR closed forms of thesis §4.2 checked against the Monte Carlo estimator (issue 5 tests
-// 1, 2, 3 and 6).
-#include <gtest/gtest.h>
+// The SNR closed forms of thesis §4.2 (eqs. 4.11, 4.14, 4.15) checked against the Monte Carlo
+// estimator.
+#include "heave/learning/snr.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "heave/learning/gaussian_sampler.hpp"
 #include "heave/learning/random.hpp"
 #include "heave/learning/shell_sampler.hpp"
-#include "heave/learning/snr.hpp"
 
 namespace heave::learning {
 namespace {
@@ -73,7 +74,7 @@ TEST(SnrTest, BaselineErrorActsLikeNoiseInA24) {
   const double expected = snr::appendix_a24(n, 0.2, 0.0, 0.1, g.norm());
   std::printf("eq A.24 baseline error 0.2: MC %.4f ± %.4f, closed %.4f\n", r.snr, r.standard_error, expected);
   EXPECT_NEAR(r.snr, expected, 0.05 * expected);
-  EXPECT_LT(r.standard_error, 0.0167 * expected);                      // the tolerance is ≥ 3 SE
+  EXPECT_LT(r.standard_error, 0.0167 * expected);                    // the tolerance is ≥ 3 SE
   EXPECT_GT(std::abs(expected - snr::gaussian(n)), 0.2 * expected);  // the offset matters
 }
 

@@ -1,12 +1,12 @@
 // The antithetic baseline of WeightPerturbation: pairs w ± z about one centre, the update
 // η (r₊ − r₋)/2 · d, dropped and withdrawn partners, pipelining, the exact checkpoint mid-pair, and
 // what it is for: a smaller update variance than the online baseline at the same flap budget.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "heave/learning/random.hpp"
 #include "heave/learning/weight_perturbation.hpp"
@@ -75,8 +75,8 @@ TEST(WeightPerturbationAntitheticTest, ARewardOffsetCancelsWithinEachPair) {
     plain.tell(p, r);
     offset.tell(o, r + 50.0 + 10.0 * std::floor(t / 2));  // changes between pairs, not within
   }
-  EXPECT_TRUE(plain.mean().isApprox(offset.mean(), 1e-9)) << plain.mean().transpose() << " vs "
-                                                          << offset.mean().transpose();
+  EXPECT_TRUE(plain.mean().isApprox(offset.mean(), 1e-9))
+      << plain.mean().transpose() << " vs " << offset.mean().transpose();
   EXPECT_NE(plain.mean(), c.initial);
 }
 
@@ -202,7 +202,7 @@ TEST(WeightPerturbationAntitheticTest, AWeightedFlapShrinksThePairsUpdateByTheSm
   oc.baseline = BaselineMode::Online;
   WeightPerturbation weighted(oc);
   const Ask first = weighted.ask();
-  weighted.tell(first, 2.0, 0.5);  // no baseline yet: the reward as it is
+  weighted.tell(first, 2.0, 0.5);        // no baseline yet: the reward as it is
   WeightPerturbation shrunk = weighted;  // the copy keeps every piece of state
   const Ask a = weighted.ask(), b = shrunk.ask();
   ASSERT_EQ(a.z, b.z);

@@ -2,7 +2,7 @@
 // sampler resumes to the bit-identical next ask, the whole config travels in the text, and a
 // truncated, corrupted or self-inconsistent text is refused with a message naming the field.
 // (Online x sampler x estimate and mid-pair antithetic continuation are in the sibling tests.)
-#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include <unistd.h>
+#include <gtest/gtest.h>
 
 #include "heave/learning/weight_perturbation.hpp"
 
@@ -23,7 +23,8 @@ namespace {
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
 bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) { return same_bits(x, y); });
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) { return same_bits(x, y); });
 }
 
 // Non-default values everywhere, so a field that is not saved (or saved rounded) shows.
@@ -71,7 +72,8 @@ TEST(WeightPerturbationStateTest, EveryBaselineAndSamplerResumesToTheSameNextAsk
         EXPECT_TRUE(same_bits(back.mean(), wp.mean()) && same_bits(back.baseline(), wp.baseline())) << what;
         EXPECT_TRUE(same_bits(back.sampler().sigmas(), wp.sampler().sigmas())) << what;
         EXPECT_EQ(back.has_baseline(), wp.has_baseline()) << what;
-        EXPECT_EQ((std::vector{back.asks(), back.tells(), back.updates()}), (std::vector{wp.asks(), wp.tells(), wp.updates()}))
+        EXPECT_EQ((std::vector{back.asks(), back.tells(), back.updates()}),
+                  (std::vector{wp.asks(), wp.tells(), wp.updates()}))
             << what;
         for (int k = 0; k < 4; ++k) {  // the next asks and what they do to the mean
           const Ask a = wp.ask(), b = back.ask();
@@ -97,8 +99,10 @@ TEST(WeightPerturbationStateTest, TheWholeConfigTravelsInTheText) {
     const WeightPerturbation back = WeightPerturbation::restore(wp.save());
     const WeightPerturbationConfig& r = back.config();
     EXPECT_TRUE(same_bits(r.initial, c.initial) && same_bits(r.lower, c.lower) && same_bits(r.upper, c.upper));
-    for (auto [got, want] : {std::pair{r.sigma, c.sigma}, {r.learning_rate, c.learning_rate},
-                             {r.baseline_decay, c.baseline_decay}, {r.floor_fraction, c.floor_fraction},
+    for (auto [got, want] : {std::pair{r.sigma, c.sigma},
+                             {r.learning_rate, c.learning_rate},
+                             {r.baseline_decay, c.baseline_decay},
+                             {r.floor_fraction, c.floor_fraction},
                              {r.momentum_decay, c.momentum_decay}})
       EXPECT_TRUE(same_bits(got, want)) << got << " for " << want;
     EXPECT_EQ(r.baseline, c.baseline);
@@ -187,7 +191,8 @@ TEST(WeightPerturbationStateTest, ACorruptedValueIsRefusedNamingWhatWasWrong) {
     const std::string why = refusal(with_field(s, c.key, c.value));
     EXPECT_NE(why.find(c.expect), std::string::npos) << c.key << " = " << c.value << ": " << why;
   }
-  EXPECT_NE(refusal("heave-weight-perturbation 2\n" + s.substr(s.find('\n') + 1)).find("first line"), std::string::npos);
+  EXPECT_NE(refusal("heave-weight-perturbation 2\n" + s.substr(s.find('\n') + 1)).find("first line"),
+            std::string::npos);
 }
 
 WeightPerturbation regression_learner(Eigen::Index n) {

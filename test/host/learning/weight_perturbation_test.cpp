@@ -1,6 +1,6 @@
 // The ask/tell weight-perturbation learner: its update rule, baselines, bounds and checkpoint
-// (exact), and the thesis' learning claims (issue 5 tests 4 and 9).
-#include <gtest/gtest.h>
+// (exact), and the thesis' learning claims (thesis ch. 4 and §5.2).
+#include "heave/learning/weight_perturbation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,10 @@
 #include <filesystem>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "heave/learning/random.hpp"
 #include "heave/learning/reshaped_gaussian.hpp"
-#include "heave/learning/weight_perturbation.hpp"
 
 namespace heave::learning {
 namespace {
@@ -105,7 +106,8 @@ void run_online(WeightPerturbation& wp, const Eigen::MatrixXd& a, Rng& noise, do
 }
 
 TEST(WeightPerturbationTest, SaveRestoreContinuesBitIdentically) {
-  for (auto kind : {SamplerKind::Gaussian, SamplerKind::Shell, SamplerKind::ReshapedGaussian, SamplerKind::ReshapedShell}) {
+  for (auto kind :
+       {SamplerKind::Gaussian, SamplerKind::Shell, SamplerKind::ReshapedGaussian, SamplerKind::ReshapedShell}) {
     for (auto est : {EstimateKind::Momentum, EstimateKind::Regression}) {
       auto c = WeightPerturbation::thesis_default(Eigen::VectorXd::LinSpaced(5, 0.2, 1.0));
       c.sampler = kind;
@@ -209,7 +211,6 @@ TEST(WeightPerturbationTest, ReshapingBeginsOnTheEighthTrialByDefault) {
   EXPECT_NEAR(wp.sampler().sigmas().squaredNorm(), iso.squaredNorm(), 1e-12);
 }
 
-
 // Test 4 (Fig. 4-1a): after 100 episodic WP updates on J = wᵀAw from w = 1, the cost reduction
 // falls monotonically with N = 2..10, for A = I and for random A. The reduction is measured in
 // decades, mean log10(J₀/J₁₀₀), since WP on a bowl converges geometrically. ησ² = 0.02 (a 4 %
@@ -261,7 +262,6 @@ TEST(WeightPerturbationClaimsTest, CostReductionFallsWithDimension) {
   }
 }
 
-
 // Test 9 (§4.3.2 and Fig. 4-2). Learning on noisy bowls, reward = −J + noise, episodic baseline
 // as in the thesis' shell experiment; `trials` perturbed updates; median of the final cost over
 // seeds, each seed its own noise stream.
@@ -300,7 +300,8 @@ TEST(WeightPerturbationClaimsTest, ShellLearnsFasterThanGaussianOnNoisyBowls) {
     const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n);
     const int seeds = 301;
     int wins = 0;
-    const double shell = median_final_cost(SamplerKind::Shell, a, 0.1, 5.0, 0.05, 60, seeds, EstimateKind::Momentum, &wins);
+    const double shell =
+        median_final_cost(SamplerKind::Shell, a, 0.1, 5.0, 0.05, 60, seeds, EstimateKind::Momentum, &wins);
     const double gauss = median_final_cost(SamplerKind::Gaussian, a, 0.1, 5.0, 0.05, 60, seeds, EstimateKind::Momentum);
     std::printf("N = %ld: median final cost shell %.4f, gaussian %.4f; shell better on %d of %d seeds\n",
                 static_cast<long>(n), shell, gauss, wins, seeds);
@@ -330,4 +331,3 @@ TEST(WeightPerturbationClaimsTest, ReshapingBeatsIsotropicOnAnisotropicBowl) {
 
 }  // namespace
 }  // namespace heave::learning
-

@@ -1,7 +1,8 @@
 // Learn config: thesis defaults, every bad value named with what would be right, TOML round trip.
+#include "heave/session/config.hpp"
+
 #include <gtest/gtest.h>
 
-#include "heave/session/config.hpp"
 #include "heave/session/session.hpp"
 
 namespace heave::session {

@@ -18,43 +18,63 @@ namespace heave::session::testing {
 class FakeRig final : public RigPort {
  public:
   // --- knobs ---
-  std::set<std::int64_t> delay_seq;        // these policies arrive one period late
-  std::set<std::int64_t> reject_seq;       // these are rejected with a reason
-  std::set<std::int64_t> drop_trial_index; // these trials are never delivered
-  std::int64_t fault_at_trial = -1;        // FAULT after this trial index
-  bool fault_sticks = false;               // CLEAR_FAULT does not clear it
-  double constant_reward = -1.0;           // >= 0: every flap rewards this
-  double reward_step = 0.0;                // added per period run, so flaps of one policy differ
-  std::int64_t utime_base = 0;             // added to every trial's utime (tell rigs apart)
+  std::set<std::int64_t> delay_seq;         // these policies arrive one period late
+  std::set<std::int64_t> reject_seq;        // these are rejected with a reason
+  std::set<std::int64_t> drop_trial_index;  // these trials are never delivered
+  std::int64_t fault_at_trial = -1;         // FAULT after this trial index
+  bool fault_sticks = false;                // CLEAR_FAULT does not clear it
+  double constant_reward = -1.0;            // >= 0: every flap rewards this
+  double reward_step = 0.0;                 // added per period run, so flaps of one policy differ
+  std::int64_t utime_base = 0;              // added to every trial's utime (tell rigs apart)
 
   // --- what happened ---
-  std::vector<std::int64_t> executed;      // policy seq of every period run
-  std::vector<std::int64_t> sent_seqs;     // every policy received
-  std::vector<std::int8_t> commands;       // every non-heartbeat command received
+  std::vector<std::int64_t> executed;   // policy seq of every period run
+  std::vector<std::int64_t> sent_seqs;  // every policy received
+  std::vector<std::int8_t> commands;    // every non-heartbeat command received
   std::int64_t trial_index = 0;
 
   void send_policy(const heave::policy_t& m) override {
     sent_seqs.push_back(m.seq);
-    if (delay_seq.count(m.seq)) { delayed_ = m; return; }
+    if (delay_seq.count(m.seq)) {
+      delayed_ = m;
+      return;
+    }
     accept(m);
   }
   void send_command(const heave::command_t& c) override {
     if (c.command != heave::command_t::HEARTBEAT) commands.push_back(c.command);
     using S = heave::status_t;
     switch (c.command) {
-      case heave::command_t::CENTER: if (state_ == S::IDLE) { state_ = S::CENTERING; center_left_ = 2; } break;
-      case heave::command_t::START:
-        if (state_ == S::READY && pending_) { state_ = S::RUNNING; swap_in(); trial_index = 0; }
+      case heave::command_t::CENTER:
+        if (state_ == S::IDLE) {
+          state_ = S::CENTERING;
+          center_left_ = 2;
+        }
         break;
-      case heave::command_t::STOP: if (state_ == S::RUNNING) stop_after_period_ = true; break;
-      case heave::command_t::CLEAR_FAULT: if (state_ == S::FAULT && !fault_sticks) state_ = S::IDLE; break;
-      default: break;
+      case heave::command_t::START:
+        if (state_ == S::READY && pending_) {
+          state_ = S::RUNNING;
+          swap_in();
+          trial_index = 0;
+        }
+        break;
+      case heave::command_t::STOP:
+        if (state_ == S::RUNNING) stop_after_period_ = true;
+        break;
+      case heave::command_t::CLEAR_FAULT:
+        if (state_ == S::FAULT && !fault_sticks) state_ = S::IDLE;
+        break;
+      default:
+        break;
     }
   }
 
   heave::status_t status() {
     using S = heave::status_t;
-    if (state_ == S::CENTERING && --center_left_ <= 0) { state_ = S::READY; executing_.reset(); }
+    if (state_ == S::CENTERING && --center_left_ <= 0) {
+      state_ = S::READY;
+      executing_.reset();
+    }
     heave::status_t s{};
     s.state = state_;
     s.fault_code = state_ == S::FAULT ? 42 : 0;
@@ -93,7 +113,10 @@ class FakeRig final : public RigPort {
       flags_next_ = int32_t{heave::trial_t::POLICY_LATE};
     }
     // A delayed policy lands during the next period: too late for this boundary.
-    if (delayed_) { accept(*delayed_); delayed_.reset(); }
+    if (delayed_) {
+      accept(*delayed_);
+      delayed_.reset();
+    }
     if (fault_at_trial >= 0 && t.trial_index == fault_at_trial) {
       state_ = S::FAULT;
       fault_at_trial = -1;
@@ -112,7 +135,10 @@ class FakeRig final : public RigPort {
     m.amplitude_m = amplitude_m;
     return reward_of(m);
   }
-  void fault_now() { state_ = heave::status_t::FAULT; pending_.reset(); }
+  void fault_now() {
+    state_ = heave::status_t::FAULT;
+    pending_.reset();
+  }
 
  private:
   void accept(const heave::policy_t& m) {

@@ -3,7 +3,7 @@
 // (docs/hardening.md). run_over_lcm: memq:// only delivers to the instance that published, and
 // run_over_lcm owns its instance, so the rig's side is played from an LCM log through the file://
 // provider (no network): statuses and trials reach the session, and a malformed one is counted.
-#include <gtest/gtest.h>
+#include "heave/session/lcm_session.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,8 +16,9 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "heave/common/lcm_subscribe.hpp"
-#include "heave/session/lcm_session.hpp"
 
 namespace heave::session {
 namespace {
@@ -64,7 +65,8 @@ Sink round_trip(const LinkConfig& link, std::optional<heave::auth::Key> k) {
   LcmRigPort port(lcm, link, std::move(k));
   port.send_policy(a_policy());
   port.send_command(a_command());
-  while (lcm.handleTimeout(0) > 0) {}
+  while (lcm.handleTimeout(0) > 0) {
+  }
   return sink;
 }
 
@@ -125,7 +127,10 @@ struct Forward final : RigPort {
   RigPort* to = nullptr;
   std::vector<std::int8_t> commands;
   std::vector<std::int64_t> policy_seqs;
-  void send_policy(const heave::policy_t& m) override { policy_seqs.push_back(m.seq); to->send_policy(m); }
+  void send_policy(const heave::policy_t& m) override {
+    policy_seqs.push_back(m.seq);
+    to->send_policy(m);
+  }
   void send_command(const heave::command_t& m) override {
     if (m.command != heave::command_t::HEARTBEAT) commands.push_back(m.command);
     to->send_command(m);
@@ -133,7 +138,8 @@ struct Forward final : RigPort {
 };
 
 // run_over_lcm's make_session: a session that sends through `fwd`, which forwards to the port.
-std::function<std::unique_ptr<Session>(RigPort&)> via(Forward& fwd, const LearnConfig& c, SessionObserver* o = nullptr) {
+std::function<std::unique_ptr<Session>(RigPort&)> via(Forward& fwd, const LearnConfig& c,
+                                                      SessionObserver* o = nullptr) {
   return [&fwd, c, o](RigPort& port) {
     fwd.to = &port;
     return std::make_unique<Session>(c, nullptr, fwd, o);
@@ -173,8 +179,8 @@ void write_rig_log(const fs::path& path, const std::vector<double>& rewards) {
   std::int64_t t = 1000;
   const LinkConfig ch;
   log_event(log, ch.status_channel, status(S::IDLE, -1, -1), t += 10);
-  log_event(log, ch.status_channel, status(S::READY, -1, -1), t += 10);      // centred: seq 1 goes out
-  log_event(log, ch.status_channel, status(S::READY, -1, 1), t += 10);       // loaded: START
+  log_event(log, ch.status_channel, status(S::READY, -1, -1), t += 10);  // centred: seq 1 goes out
+  log_event(log, ch.status_channel, status(S::READY, -1, 1), t += 10);   // loaded: START
   log_event(log, ch.status_channel, status(S::RUNNING, 1, -1), t += 10);
   log_raw(log, ch.trial_channel, {1, 2, 3, 4, 5}, t += 10);
   log_raw(log, "SOMEONE_ELSE", {1, 2, 3, 4, 5}, t += 10);

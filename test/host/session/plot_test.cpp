@@ -2,7 +2,7 @@
 // rows and columns (one run: reward and its moving average; several: mean and std across runs;
 // waveforms at start / middle / end), gnuplot (Debian's gnuplot-nox) writes real PNGs even into a
 // path with a quote in it, and a missing or empty run is refused naming what is wrong.
-#include <gtest/gtest.h>
+#include "heave/session/plot.hpp"
 
 #include <unistd.h>
 
@@ -14,8 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "heave/common/waveform.hpp"
-#include "heave/session/plot.hpp"
 #include "heave/session/run_directory.hpp"
 
 namespace heave::session {
@@ -53,7 +54,8 @@ fs::path make_run(const std::string& name, const std::vector<double>& rewards) {
     std::ostringstream row;
     row << std::setprecision(17) << i + 1 << ',' << 2 * (i + 1) << ',' << i + 1 << ',' << rewards[i] << ",1,0,0";
     for (int k = 0; k < 5; ++k) row << ",0.5";
-    for (int k = 0; k < 5; ++k) row << ',' << c.policy.start[static_cast<std::size_t>(k)] + 0.1 * static_cast<double>(i + 1);
+    for (int k = 0; k < 5; ++k)
+      row << ',' << c.policy.start[static_cast<std::size_t>(k)] + 0.1 * static_cast<double>(i + 1);
     dir->append_trial_row(row.str() + "\n");
   }
   return d;
@@ -137,7 +139,8 @@ TEST(Plot, OneRunWritesItsCurveWaveformsScriptAndPngs) {
 
   const std::string gp = slurp(out / "plot.gp");
   EXPECT_NE(gp.find("set terminal pngcairo"), std::string::npos);
-  EXPECT_NE(gp.find("it''s out/learning_curve.png'"), std::string::npos) << "a quote in a gnuplot string doubles\n" << gp;
+  EXPECT_NE(gp.find("it''s out/learning_curve.png'"), std::string::npos) << "a quote in a gnuplot string doubles\n"
+                                                                         << gp;
   fs::remove_all(out);
 }
 

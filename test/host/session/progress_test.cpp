@@ -1,7 +1,7 @@
 // ProgressPrinter (progress.hpp): the numbers on the line, the remaining-time estimate, the plain
 // (non-tty) cadence including the last flap, quiet, finish(), and is_terminal() on a pty and a file.
 // (The live/plain split itself is checked in session_test.cpp.)
-#include <gtest/gtest.h>
+#include "heave/session/progress.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 #include <string>
 #include <thread>
 
-#include "heave/session/progress.hpp"
+#include <gtest/gtest.h>
 
 namespace heave::session {
 namespace {
@@ -67,7 +67,8 @@ TEST(ProgressLine, RemainingIsElapsedPerFlapTimesFlapsLeft) {
   Capture out;
   ProgressPrinter p(out.file(), false, 1);
   p.on_progress(at(0, 10));
-  EXPECT_NE(out.text().find("remaining --:--"), std::string::npos) << "no estimate before the first flap\n" << out.text();
+  EXPECT_NE(out.text().find("remaining --:--"), std::string::npos) << "no estimate before the first flap\n"
+                                                                   << out.text();
   std::this_thread::sleep_for(std::chrono::milliseconds(1600));
   p.on_progress(at(2, 4));       // half way: remaining = elapsed exactly
   p.on_progress(at(1, 4));       // a quarter: three times elapsed
@@ -96,7 +97,8 @@ TEST(ProgressLine, PlainModePrintsEveryNthFlapAndTheLastOne) {
   }
   const std::string s = out.text();
   EXPECT_EQ(count(s, '\n'), 3) << s;
-  for (const char* f : {"flap    10/25", "flap    20/25", "flap    25/25"}) EXPECT_NE(s.find(f), std::string::npos) << f;
+  for (const char* f : {"flap    10/25", "flap    20/25", "flap    25/25"})
+    EXPECT_NE(s.find(f), std::string::npos) << f;
   Capture every;
   {
     ProgressPrinter p(every.file(), false, 0);  // 0 (or less) means every flap

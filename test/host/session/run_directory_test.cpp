@@ -1,11 +1,12 @@
 // Run directory: config as run, event log readable by LCM's own reader, torn tails dropped on
 // resume, atomic checkpoints, CSV truncation for replay.
-#include <gtest/gtest.h>
+#include "heave/session/run_directory.hpp"
 
-#include <fstream>
 #include <unistd.h>
 
-#include "heave/session/run_directory.hpp"
+#include <fstream>
+
+#include <gtest/gtest.h>
 
 namespace heave::session {
 namespace {

@@ -1,11 +1,12 @@
 // Checkpoint and resume: a session killed mid-run continues from its run directory with no flap
 // lost or counted twice, including a flap that reached the log but not the checkpoint.
-#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "fake_rig.hpp"
 

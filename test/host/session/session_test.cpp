@@ -1,7 +1,5 @@
 // The session state machine against a scripted rig: bring-up, one-ahead streaming, attribution
 // by the seq the rig ran, late policies, transients and episodic trials, gaps, faults, stop.
-#include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,14 +8,17 @@
 #include <numeric>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
 #include "heave/session/progress.hpp"
+
 #include "fake_rig.hpp"
 
 namespace heave::session {
 namespace {
 
-using testing::FakeRig;
 using testing::drive;
+using testing::FakeRig;
 
 LearnConfig small_config(int flaps) {
   LearnConfig c;

@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
 #include "heave/common/error.hpp"
 
 namespace heave::auth {

@@ -1,4 +1,4 @@
-// One CAN bus interface with backends selected by URI (DESIGN §3.4):
+// One CAN bus interface with backends selected by URI (docs/design.md §3.4):
 //   socketcan:IFNAME  the real bus (PF_CAN, SOCK_RAW, CAN_RAW)
 //   unix:@NAME        emulated bus: AF_UNIX SOCK_SEQPACKET in the abstract namespace carrying the
 //                     same 16-byte struct can_frame; a hub (heave-sim) relays between clients

@@ -1,4 +1,4 @@
-// UnixBusHub: the emulated CAN bus's wire (DESIGN §3.4). It binds the abstract AF_UNIX
+// UnixBusHub: the emulated CAN bus's wire (docs/design.md §3.4). It binds the abstract AF_UNIX
 // SOCK_SEQPACKET address @NAME, accepts any number of unix:@NAME clients (up to kMaxClients),
 // relays every frame a client sends to every other client, and is itself a Bus participant:
 // frames from clients appear in its receive(), and its send() goes to every client. So heave-sim's

@@ -1,4 +1,4 @@
-// The rig <-> device CAN protocol of DESIGN §3.4: classic CAN 2.0A, 1 Mbit/s, little-endian
+// The rig <-> device CAN protocol of docs/design.md §3.4: classic CAN 2.0A, 1 Mbit/s, little-endian
 // payloads, CANopen-style ids (SYNC 0x080, EMCY 0x080+node, TPDO1 0x180+node, RPDO1 0x200+node,
 // heartbeat 0x700+node). docs/can.md and common/heave.dbc document the same layout for
 // candump/cantools. Every decoder checks id and DLC exactly and returns false on any mismatch.
@@ -27,8 +27,8 @@ constexpr canid_t kDriveCommandId = rpdo_id(Node::Drive);  // 0x204
 
 // Scalings fixed by the protocol (the devices' own units; the encoders' resolutions are in
 // heave/common/rig_spec.hpp).
-constexpr double kTorqueLsbNm = 1.0e-4;                    // drive torque setpoint [N m/LSB], motor side
-constexpr double kCurrentLsbA = 1.0e-3;                    // drive current [A/LSB]
+constexpr double kTorqueLsbNm = 1.0e-4;                        // drive torque setpoint [N m/LSB], motor side
+constexpr double kCurrentLsbA = 1.0e-3;                        // drive current [A/LSB]
 constexpr std::int32_t kLoadCellAdcFullScale = (1 << 23) - 1;  // 24-bit signed ADC [counts]
 
 // SYNC, DLC 1: the rig's tick counter (wraps at 256). Devices sample on SYNC and answer once.
@@ -46,7 +46,7 @@ struct LinearEncoderPdo {
 
 // 0x182, DLC 6: rotary encoder accumulated counts (x4 quadrature).
 struct RotaryEncoderPdo {
-  static constexpr std::uint8_t kIndexSeen = 0x01;   // index pulse passed since the last SYNC
+  static constexpr std::uint8_t kIndexSeen = 0x01;  // index pulse passed since the last SYNC
   static constexpr std::uint8_t kSignalError = 0x02;
   std::int32_t counts = 0;
   std::uint8_t counter = 0;
@@ -91,12 +91,12 @@ struct Heartbeat {
 
 // 0x080+node, DLC 8: CANopen emergency.
 struct Emergency {
-  static constexpr std::uint16_t kNoError = 0x0000;       // error reset
+  static constexpr std::uint16_t kNoError = 0x0000;  // error reset
   static constexpr std::uint16_t kOverCurrent = 0x2310;
   static constexpr std::uint16_t kOverVoltage = 0x3210;
   static constexpr std::uint16_t kOverTemperature = 0x4210;
   static constexpr std::uint16_t kSensorFault = 0x5030;
-  static constexpr std::uint16_t kOverRange = 0x8110;    // used by the load cell
+  static constexpr std::uint16_t kOverRange = 0x8110;  // used by the load cell
   Node node = Node::Drive;
   std::uint16_t error_code = 0;
   std::uint8_t error_register = 0;

@@ -7,9 +7,9 @@
 //   void C::m(const lcm::ReceiveBuffer*, const std::string& channel, const Msg* msg)  decoded
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <string>
+
+#include <lcm/lcm-cpp.hpp>
 
 namespace heave {
 namespace detail {

@@ -1,16 +1,15 @@
 // Builders for the host -> rig messages (docs/design.md §3.3), so every sender fills HEAVE_POLICY
 // and HEAVE_COMMAND the same way. Header-only: heave_common does not link the LCM types (the plant
-// and heave-sim need none); whoever includes this links heave_lcmtypes. They build unsigned messages (tag_length = 0): the signer
-// (heave/auth/auth.hpp) adds the tag afterwards, over exactly these fields.
+// and heave-sim need none); whoever includes this links heave_lcmtypes. They build unsigned messages (tag_length = 0):
+// the signer (heave/auth/auth.hpp) adds the tag afterwards, over exactly these fields.
 #pragma once
-
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
 
 #include <cstdint>
 #include <span>
 
+#include "heave/command_t.hpp"
 #include "heave/common/waveform.hpp"
+#include "heave/policy_t.hpp"
 
 namespace heave {
 

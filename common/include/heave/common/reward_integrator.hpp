@@ -1,4 +1,4 @@
-// The reward of thesis eq. 3.3 and DESIGN §3.2: inverse cost of transport over one period,
+// The reward of thesis eq. 3.3 and docs/design.md §3.2: inverse cost of transport over one period,
 //   c = m g ∫ x-dot dt / ∫ |F_z z-dot| dt,
 // with x the distance travelled by the wing (angle × effective radius), F_z the load-cell force and
 // z-dot the heave velocity. Samples are integrated by the trapezoidal rule; where the power F_z·z-dot
@@ -11,14 +11,14 @@
 namespace heave {
 
 struct RewardResult {
-  static constexpr std::uint32_t kNoEnergy = 1u;      // work below the floor: reward is 0, not inf/NaN
-  static constexpr std::uint32_t kNonFinite = 2u;     // a non-finite sample was seen and ignored
-  static constexpr std::uint32_t kTooFewSamples = 4u; // fewer than two samples: nothing integrated
+  static constexpr std::uint32_t kNoEnergy = 1u;       // work below the floor: reward is 0, not inf/NaN
+  static constexpr std::uint32_t kNonFinite = 2u;      // a non-finite sample was seen and ignored
+  static constexpr std::uint32_t kTooFewSamples = 4u;  // fewer than two samples: nothing integrated
 
-  double reward = 0.0;       // c [-] (0 when flagged)
-  double distance_m = 0.0;   // ∫ x-dot dt [m]
-  double work_J = 0.0;       // ∫ |F_z z-dot| dt [J]
-  double duration_s = 0.0;   // time integrated [s]
+  double reward = 0.0;      // c [-] (0 when flagged)
+  double distance_m = 0.0;  // ∫ x-dot dt [m]
+  double work_J = 0.0;      // ∫ |F_z z-dot| dt [J]
+  double duration_s = 0.0;  // time integrated [s]
   std::int32_t num_samples = 0;
   std::uint32_t flags = 0;
   bool valid() const noexcept { return flags == 0; }

@@ -1,4 +1,4 @@
-// The policy waveform of thesis §3.5 and DESIGN §3.1: height z(t) over one period T as a
+// The policy waveform of thesis §3.5 and docs/design.md §3.1: height z(t) over one period T as a
 // 13-knot periodic (C2 at the wrap) cubic spline at t_i = i*T/12. Knots 0, 6, 12 are zero, knots
 // 1..5 are the five parameters p, knots 7..11 are -p, so z(t + T/2) = -z(t). The spline is scaled
 // so its peak |z| equals the amplitude: only the shape of p matters.
@@ -20,17 +20,17 @@ namespace heave {
 
 // The rig's kinematic limits a policy must respect. Host and rig both check; the rig has the last word.
 struct WaveformLimits {
-  double max_amplitude_m = 0.05;       // peak |z| allowed by the yoke's travel [m]
-  double max_speed_mps = 1.0;          // peak |z-dot| [m/s]
-  double max_accel_mps2 = 40.0;        // peak |z-ddot| [m/s^2]
-  double min_period_s = 0.25;          // [s]
-  double max_period_s = 10.0;          // [s]
+  double max_amplitude_m = 0.05;  // peak |z| allowed by the yoke's travel [m]
+  double max_speed_mps = 1.0;     // peak |z-dot| [m/s]
+  double max_accel_mps2 = 40.0;   // peak |z-ddot| [m/s^2]
+  double min_period_s = 0.25;     // [s]
+  double max_period_s = 10.0;     // [s]
   bool operator==(const WaveformLimits&) const = default;
 };
 
 // One violated limit: which one, the value found and the bound it broke.
 struct Violation {
-  std::string limit;   // "non_finite", "zero_shape", "period_s", "amplitude_m", "speed_mps", "accel_mps2", "num_params"
+  std::string limit;  // "non_finite", "zero_shape", "period_s", "amplitude_m", "speed_mps", "accel_mps2", "num_params"
   double value = 0.0;
   double bound = 0.0;
   std::string message;  // full sentence naming what was wrong and what would be right
@@ -72,7 +72,7 @@ class Waveform {
   const Params& params() const noexcept { return params_; }
   double period_s() const noexcept { return period_s_; }
   double amplitude_m() const noexcept { return amplitude_m_; }
-  Knots knots_m() const noexcept;            // the 13 scaled knot heights [m]
+  Knots knots_m() const noexcept;  // the 13 scaled knot heights [m]
   double peak_speed_mps() const noexcept { return peak_speed_; }
   double peak_accel_mps2() const noexcept { return peak_accel_; }
   // Shape parameters normalised to peak |z| = 1 (the knots 1..5 after scaling, divided by A).

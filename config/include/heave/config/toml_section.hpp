@@ -4,12 +4,12 @@
 // the source, the key and what would be right, and is thrown as heave::ConfigError.
 #pragma once
 
-#include <toml++/toml.h>
-
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <toml++/toml.h>
 
 #include "heave/common/error.hpp"
 

@@ -1,10 +1,10 @@
 // Augmented random search V1-t (ars.hpp).
+#include "heave/learning/peers/ars.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
-
-#include "heave/learning/peers/ars.hpp"
 
 namespace heave::learning::peers {
 

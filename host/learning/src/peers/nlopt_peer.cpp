@@ -1,18 +1,21 @@
 // NLopt BOBYQA / Sbplx / COBYLA with one noisy flap per evaluation (nlopt_peer.hpp).
+#include "heave/learning/peers/nlopt_peer.hpp"
+
 #include <stdexcept>
 #include <vector>
 
 #include <nlopt.hpp>
 
-#include "heave/learning/peers/nlopt_peer.hpp"
-
 namespace heave::learning::peers {
 
 std::string_view to_string(NloptPeer p) {
   switch (p) {
-    case NloptPeer::Bobyqa: return "bobyqa";
-    case NloptPeer::Sbplx: return "sbplx";
-    case NloptPeer::Cobyla: return "cobyla";
+    case NloptPeer::Bobyqa:
+      return "bobyqa";
+    case NloptPeer::Sbplx:
+      return "sbplx";
+    case NloptPeer::Cobyla:
+      return "cobyla";
   }
   return "?";
 }
@@ -21,9 +24,12 @@ namespace {
 
 nlopt::algorithm algorithm_of(NloptPeer p) {
   switch (p) {
-    case NloptPeer::Bobyqa: return nlopt::LN_BOBYQA;
-    case NloptPeer::Sbplx: return nlopt::LN_SBPLX;
-    case NloptPeer::Cobyla: return nlopt::LN_COBYLA;
+    case NloptPeer::Bobyqa:
+      return nlopt::LN_BOBYQA;
+    case NloptPeer::Sbplx:
+      return nlopt::LN_SBPLX;
+    case NloptPeer::Cobyla:
+      return nlopt::LN_COBYLA;
   }
   return nlopt::LN_BOBYQA;
 }

@@ -1,9 +1,9 @@
 // Box projection and the ask/tell alternation shared by the peer optimisers.
+#include "heave/learning/peers/optimizer.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include "heave/learning/peers/optimizer.hpp"
 
 namespace heave::learning::peers {
 
@@ -21,8 +21,7 @@ void Box::check(Eigen::Index n, const std::string& who) const {
 }
 
 void AskTellGuard::on_ask(std::string_view who) {
-  if (outstanding_)
-    throw std::logic_error(std::string(who) + ": ask() called again before the previous ask was told");
+  if (outstanding_) throw std::logic_error(std::string(who) + ": ask() called again before the previous ask was told");
   outstanding_ = true;
 }
 

@@ -1,9 +1,9 @@
 // PGPE with symmetric sampling and reward normalisation (pgpe.hpp).
+#include "heave/learning/peers/pgpe.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include "heave/learning/peers/pgpe.hpp"
 
 namespace heave::learning::peers {
 

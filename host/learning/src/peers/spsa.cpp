@@ -1,8 +1,8 @@
 // SPSA with Spall's gain sequences (spsa.hpp).
+#include "heave/learning/peers/spsa.hpp"
+
 #include <cmath>
 #include <stdexcept>
-
-#include "heave/learning/peers/spsa.hpp"
 
 namespace heave::learning::peers {
 

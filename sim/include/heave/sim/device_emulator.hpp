@@ -1,4 +1,4 @@
-// The four CAN devices of DESIGN §3.4 (linear encoder, rotary encoder, load cell, drive) on a Plant.
+// The four CAN devices of docs/design.md §3.4 (linear encoder, rotary encoder, load cell, drive) on a Plant.
 //
 // LOCKSTEP CONTRACT: on SYNC with counter k the emulator advances the plant by one tick (1 ms) with
 // the most recent DRIVE_COMMAND's torque (0 when disabled or faulted), then sends the four PDOs
@@ -30,7 +30,7 @@ namespace heave::sim {
 struct FaultSpec {
   double drop_fraction = 0.0;
   std::optional<heave::can::Node> silent;
-  double encoder_jump_at_s = -1.0;      // < 0: never
+  double encoder_jump_at_s = -1.0;  // < 0: never
   std::int32_t encoder_jump_counts = 0;
   double over_range_at_s = -1.0;
   double drive_fault_at_s = -1.0;
@@ -43,15 +43,14 @@ struct EmulatorStats {
   std::uint64_t syncs = 0;
   std::uint64_t drive_commands = 0;
   std::uint64_t frames_sent = 0;
-  std::uint64_t frames_dropped = 0;     // by the drop fault
+  std::uint64_t frames_dropped = 0;  // by the drop fault
   std::uint64_t send_failures = 0;
-  std::uint64_t ignored = 0;            // frames that were not for the devices
+  std::uint64_t ignored = 0;  // frames that were not for the devices
 };
 
 class DeviceEmulator {
  public:
-  DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults = {},
-                 std::uint64_t seed = 1) noexcept;
+  DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults = {}, std::uint64_t seed = 1) noexcept;
 
   // Handles every frame waiting on the bus; returns how many SYNCs it answered. Never blocks.
   int poll() noexcept;

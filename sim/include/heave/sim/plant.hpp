@@ -27,24 +27,24 @@ std::string_view wing_name(Wing wing);
 
 // Geometry and hydrodynamic constants of one wing. Defaults per wing: WingParams::defaults().
 struct WingParams {
-  double span_m = rig::kRigidSpan_m;            // tip to tip; the shaft is at mid-span
-  double chord_m = rig::kRigidChord_m;          // total chord (rigid part + flap) [m]
-  double hub_radius_m = 0.02;                   // inner edge of the wetted span (mount) [m]
-  double mass_kg = rig::kRigidWingMass_kg;      // moves with the load cell (its inertial force is measured)
-  double yaw_inertia_kgm2 = 0.0;                // about the shaft, incl. mount; 0 = from mass and span
-  double suction_efficiency = 0.0;              // eta of the leading-edge suction term [-]
-  double base_drag_coeff = 0.0;                 // C_D0 edgewise (blunt edges) [-]
-  double added_mass_coeff = 1.0;                // C_m: fraction of the potential-flow rho pi c^2 / 4 [-]
+  double span_m = rig::kRigidSpan_m;        // tip to tip; the shaft is at mid-span
+  double chord_m = rig::kRigidChord_m;      // total chord (rigid part + flap) [m]
+  double hub_radius_m = 0.02;               // inner edge of the wetted span (mount) [m]
+  double mass_kg = rig::kRigidWingMass_kg;  // moves with the load cell (its inertial force is measured)
+  double yaw_inertia_kgm2 = 0.0;            // about the shaft, incl. mount; 0 = from mass and span
+  double suction_efficiency = 0.0;          // eta of the leading-edge suction term [-]
+  double base_drag_coeff = 0.0;             // C_D0 edgewise (blunt edges) [-]
+  double added_mass_coeff = 1.0;            // C_m: fraction of the potential-flow rho pi c^2 / 4 [-]
   // Rubber trailing edge (0 chord = none): a flap hinged at the rigid part's trailing edge.
   double flap_chord_m = 0.0;
-  double flap_stiffness_Nmprad_per_m = 0.0;     // hinge stiffness per span [N m/rad/m]
+  double flap_stiffness_Nmprad_per_m = 0.0;  // hinge stiffness per span [N m/rad/m]
   double flap_max_deflection_rad = 0.0;
   // Passive pitching: the plate pitches about its leading edge on a torsional spring.
   bool pitching = false;
-  double pitch_stiffness_Nmprad = 0.0;          // whole wing (both plates, geared together)
+  double pitch_stiffness_Nmprad = 0.0;  // whole wing (both plates, geared together)
   double pitch_damping_Nmsprad = 0.0;
-  double pitch_plate_inertia_kgm2 = 0.0;        // structural, about the leading edges (both plates)
-  double pitch_max_rad = 0.0;                   // mechanical stops
+  double pitch_plate_inertia_kgm2 = 0.0;  // structural, about the leading edges (both plates)
+  double pitch_max_rad = 0.0;             // mechanical stops
 
   static WingParams defaults(Wing wing) noexcept;
 };
@@ -53,9 +53,9 @@ struct PlantConfig {
   Wing wing = Wing::Rigid;
   WingParams wing_params = WingParams::defaults(Wing::Rigid);
   std::uint64_t seed = 1;
-  double noise_level = 1.0;             // scales turbulence and sensor noise; 0 = noise-free
-  double initial_crank_angle_rad = 0.0; // phi at t = 0 (z = R sin phi)
-  double initial_wing_rate_radps = 0.0; // wing spin at t = 0
+  double noise_level = 1.0;              // scales turbulence and sensor noise; 0 = noise-free
+  double initial_crank_angle_rad = 0.0;  // phi at t = 0 (z = R sin phi)
+  double initial_wing_rate_radps = 0.0;  // wing spin at t = 0
 
   // Fluid.
   double water_density_kgpm3 = rig::kWaterDensity_kgpm3;
@@ -68,7 +68,7 @@ struct PlantConfig {
   double motor_no_load_speed_radps = rig::kMotorNoLoadSpeed_radps;
   double motor_torque_constant_NmpA = rig::kMotorTorqueConstant_NmpA;
   double drive_current_limit_A = rig::kDriveCurrentLimit_A;
-  double motor_inertia_kgm2 = 1.5e-4;   // rotor + encoder, motor side
+  double motor_inertia_kgm2 = 1.5e-4;  // rotor + encoder, motor side
   double gearbox_efficiency = 0.9;
   double crank_viscous_Nmsprad = 0.05;  // gearbox + yoke, output side
   double carriage_mass_kg = 2.0;        // counterbalanced: its weight is not a load
@@ -84,7 +84,7 @@ struct PlantConfig {
   // Sensors.
   double load_cell_counts_per_N = rig_spec::kLoadCellCountsPerN;
   std::int32_t load_cell_offset_counts = rig_spec::kLoadCellOffsetCounts;
-  double load_cell_noise_N = 0.02;      // rms, at noise_level 1
+  double load_cell_noise_N = 0.02;  // rms, at noise_level 1
   double load_cell_range_N = rig_spec::kLoadCellRange_N;
   std::int32_t linear_encoder_zero_counts = rig_spec::kLinearEncoderZeroCounts;
   double rotary_index_angle_rad = 0.3;  // where the encoder's index pulse sits
@@ -94,12 +94,12 @@ struct PlantConfig {
 
 // Raw device readings, as the devices would put them on the bus.
 struct Sensors {
-  std::int32_t linear_counts = 0;       // 1 µm/count, incremental, arbitrary zero (not centred)
-  std::int32_t rotary_counts = 0;       // accumulated, 5000 counts/rev
-  bool rotary_index_seen = false;       // index passed since the previous sense()
-  std::int32_t load_cell_raw = 0;       // ADC counts: offset + gain * force (+ noise, quantised)
+  std::int32_t linear_counts = 0;  // 1 µm/count, incremental, arbitrary zero (not centred)
+  std::int32_t rotary_counts = 0;  // accumulated, 5000 counts/rev
+  bool rotary_index_seen = false;  // index passed since the previous sense()
+  std::int32_t load_cell_raw = 0;  // ADC counts: offset + gain * force (+ noise, quantised)
   bool load_cell_over_range = false;
-  double drive_current_A = 0.0;         // motor current
+  double drive_current_A = 0.0;  // motor current
 };
 
 // The plant's true state and signals (for tests, rewards from truth, and logs).
@@ -108,16 +108,16 @@ struct Truth {
   double z_m = 0.0, zdot_mps = 0.0, zddot_mps2 = 0.0;
   double crank_angle_rad = 0.0, crank_rate_radps = 0.0;
   double wing_angle_rad = 0.0, wing_rate_radps = 0.0;
-  double forward_speed_mps = 0.0;       // wing rate * reference radius
-  double fluid_force_z_N = 0.0;         // vertical force of the water on the wing (up +)
-  double load_cell_force_N = 0.0;       // force the rod applies to the wing (up +) = m_w z'' - fluid_z
-  double thrust_torque_Nm = 0.0;        // fluid torque about the shaft without the edgewise drag
-  double drag_torque_Nm = 0.0;          // edgewise drag torque, signed like the rotation (net = thrust - drag)
-  double friction_torque_Nm = 0.0;      // bearing + slip ring (>= 0, opposing rotation)
-  double motor_torque_Nm = 0.0;         // applied at the motor shaft after the torque-speed envelope
-  double pitch_angle_rad = 0.0;         // pitching wing only
-  double flap_angle_rad = 0.0;          // rubber wing only (outer strip)
-  double reynolds = 0.0;                // forward_speed * chord / nu
+  double forward_speed_mps = 0.0;   // wing rate * reference radius
+  double fluid_force_z_N = 0.0;     // vertical force of the water on the wing (up +)
+  double load_cell_force_N = 0.0;   // force the rod applies to the wing (up +) = m_w z'' - fluid_z
+  double thrust_torque_Nm = 0.0;    // fluid torque about the shaft without the edgewise drag
+  double drag_torque_Nm = 0.0;      // edgewise drag torque, signed like the rotation (net = thrust - drag)
+  double friction_torque_Nm = 0.0;  // bearing + slip ring (>= 0, opposing rotation)
+  double motor_torque_Nm = 0.0;     // applied at the motor shaft after the torque-speed envelope
+  double pitch_angle_rad = 0.0;     // pitching wing only
+  double flap_angle_rad = 0.0;      // rubber wing only (outer strip)
+  double reynolds = 0.0;            // forward_speed * chord / nu
 };
 
 class Plant {
@@ -133,7 +133,7 @@ class Plant {
   // Prescribed: z, z-dot, z-ddot imposed exactly at the end of the step (|z| clipped to the yoke).
   void step_prescribed(const heave::Waveform::State& z, double dt_s) noexcept;
 
-  Sensors sense() noexcept;             // draws sensor noise: not const
+  Sensors sense() noexcept;  // draws sensor noise: not const
   Truth truth() const noexcept;
   // The three signals the reward integrates (RewardIntegrator::add), without truth()'s crank angle (an asin
   // per call when z is prescribed): for loops that integrate every tick.
@@ -151,14 +151,14 @@ class Plant {
   using StripArray = std::array<double, kStrips>;
   struct Strips {
     StripArray r_m{}, sqrt_r{};
-    StripArray arm{};                   // 2 r dr: torque arm of both halves
-    StripArray span2{};                 // 2 dr: both halves
-    StripArray wake1{}, wake2{};        // Wagner lag states of the circulatory normal velocity
-    StripArray speed_mps{};             // |v| of the previous evaluation (sets the wake's time scale)
+    StripArray arm{};             // 2 r dr: torque arm of both halves
+    StripArray span2{};           // 2 dr: both halves
+    StripArray wake1{}, wake2{};  // Wagner lag states of the circulatory normal velocity
+    StripArray speed_mps{};       // |v| of the previous evaluation (sets the wake's time scale)
   };
-  struct StripVelocity;                 // per-strip v_n, v_t, |v| of one evaluation (plant.cpp)
+  struct StripVelocity;  // per-strip v_n, v_t, |v| of one evaluation (plant.cpp)
   struct FluidLoads {
-    double force_z_N = 0.0;             // circulatory, suction and drag parts (added mass separate)
+    double force_z_N = 0.0;  // circulatory, suction and drag parts (added mass separate)
     double thrust_torque_Nm = 0.0, drag_torque_Nm = 0.0, pitch_moment_Nm = 0.0;
     double flap_angle_rad = 0.0;
   };
@@ -186,25 +186,25 @@ class Plant {
   PlantConfig config_;
   Strips strips_{};
   const detail::NormalForceTable* table_ = nullptr;
-  double added_mass_kg_ = 0.0;          // rho pi c^2 / 4 over the wetted span
+  double added_mass_kg_ = 0.0;  // rho pi c^2 / 4 over the wetted span
   double yaw_inertia_ = 0.0;
   double inv_yaw_inertia_ = 0.0;
   double rot_dt_ = -1.0, rot_den_ = 1.0, rot_coulomb_ = 0.0;  // advance_rotation's per-dt constants
-  double pitch_inertia_ = 0.0;          // plates + added inertia about the leading edges
-  double drag_sqrt_coeff_ = 0.0;        // 2 * 1.328 sqrt(nu / c): skin friction of both sides
-  double drag_linear_coeff_ = 0.0;      // 2 * 2.326 nu / c: its low-Re correction
-  double reynolds_per_mps_ = 0.0;       // c / nu
+  double pitch_inertia_ = 0.0;                                // plates + added inertia about the leading edges
+  double drag_sqrt_coeff_ = 0.0;                              // 2 * 1.328 sqrt(nu / c): skin friction of both sides
+  double drag_linear_coeff_ = 0.0;                            // 2 * 2.326 nu / c: its low-Re correction
+  double reynolds_per_mps_ = 0.0;                             // c / nu
   // State.
   double t_ = 0.0;
   double phi_ = 0.0, phidot_ = 0.0;
-  bool crank_from_z_ = false;           // prescribed steps: phi_, phidot_ stale, z_ and zdot_ rule
+  bool crank_from_z_ = false;  // prescribed steps: phi_, phidot_ stale, z_ and zdot_ rule
   double z_ = 0.0, zdot_ = 0.0, zddot_ = 0.0;
   double theta_ = 0.0, thetadot_ = 0.0;
   double pitch_ = 0.0, pitchdot_ = 0.0;
-  double pitch_mass_kg_ = 0.0;          // plates + added mass, at mid-chord (pitching wing)
-  double pitch_drop_mps2_ = 0.0;        // (c/2)(psi'' cos psi - psi'^2 sin psi): mid-chord's fall relative to the LE
+  double pitch_mass_kg_ = 0.0;    // plates + added mass, at mid-chord (pitching wing)
+  double pitch_drop_mps2_ = 0.0;  // (c/2)(psi'' cos psi - psi'^2 sin psi): mid-chord's fall relative to the LE
   double motor_torque_ = 0.0, friction_torque_ = 0.0;
-  double turb_ = 0.0;                   // OU state, unit variance
+  double turb_ = 0.0;  // OU state, unit variance
   double ou_dt_ = -1.0, ou_decay_ = 0.0, ou_gain_ = 0.0;
   std::array<std::uint64_t, 4> rng_{};
   bool has_spare_ = false;

@@ -6,21 +6,20 @@
 // end-to-end tests and the firmware benchmarks all use it.
 #pragma once
 
-#include <heave/raw_sample_t.hpp>
-#include <heave/status_t.hpp>
-#include <heave/trial_t.hpp>
-
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "heave/common/waveform.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/io/control_loop.hpp"
 #include "heave/rig/rig_core.hpp"
 #include "heave/sim/device_emulator.hpp"
 #include "heave/sim/plant.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 namespace heave::simrig {
 

@@ -1,11 +1,12 @@
 // ARS (heave/learning/peers/ars.hpp) climbs the quadratic with antithetic pairs.
-#include <gtest/gtest.h>
+#include "heave/learning/peers/ars.hpp"
 
 #include <cmath>
 #include <memory>
 #include <string>
 
-#include "heave/learning/peers/ars.hpp"
+#include <gtest/gtest.h>
+
 #include "peer_task.hpp"
 
 namespace heave::learning::peers {

@@ -1,12 +1,13 @@
 // NLopt's optimisers as peers (heave/learning/peers/nlopt_peer.hpp): each spends exactly its flap
 // budget and climbs; BOBYQA without bounds is refused.
-#include <gtest/gtest.h>
+#include "heave/learning/peers/nlopt_peer.hpp"
 
 #include <cmath>
 #include <memory>
 #include <string>
 
-#include "heave/learning/peers/nlopt_peer.hpp"
+#include <gtest/gtest.h>
+
 #include "peer_task.hpp"
 
 namespace heave::learning::peers {

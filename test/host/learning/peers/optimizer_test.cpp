@@ -1,14 +1,15 @@
 // The ask/tell contract every peer shares (heave/learning/peers/optimizer.hpp): misuse is refused
 // with a reason, and asks stay inside the box.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <memory>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "heave/learning/peers/ars.hpp"
 #include "heave/learning/peers/pgpe.hpp"
 #include "heave/learning/peers/spsa.hpp"
+
 #include "peer_task.hpp"
 
 namespace heave::learning::peers {

@@ -1,11 +1,12 @@
 // PGPE (heave/learning/peers/pgpe.hpp) climbs the quadratic and adapts its sigma.
-#include <gtest/gtest.h>
+#include "heave/learning/peers/pgpe.hpp"
 
 #include <cmath>
 #include <memory>
 #include <string>
 
-#include "heave/learning/peers/pgpe.hpp"
+#include <gtest/gtest.h>
+
 #include "peer_task.hpp"
 
 namespace heave::learning::peers {

@@ -1,11 +1,12 @@
 // SPSA (heave/learning/peers/spsa.hpp) climbs the quadratic and follows Spall's published step.
-#include <gtest/gtest.h>
+#include "heave/learning/peers/spsa.hpp"
 
 #include <cmath>
 #include <memory>
 #include <string>
 
-#include "heave/learning/peers/spsa.hpp"
+#include <gtest/gtest.h>
+
 #include "peer_task.hpp"
 
 namespace heave::learning::peers {

@@ -15,34 +15,34 @@ namespace heave::rig {
 
 struct CalibrationConfig {
   // The defaults are the rig of heave/common/rig_spec.hpp (the one heave-sim emulates).
-  double linear_m_per_count = rig_spec::kLinearEncoderCountM;         // linear encoder scale [m/count]
+  double linear_m_per_count = rig_spec::kLinearEncoderCountM;          // linear encoder scale [m/count]
   std::int32_t rotary_counts_per_rev = rig_spec::kRotaryCountsPerRev;  // rotary encoder x4 quadrature [counts/rev]
-  double loadcell_N_per_count = 1.0 / rig_spec::kLoadCellCountsPerN;  // load-cell gain [N/count]
-  double loadcell_tare_counts = rig_spec::kLoadCellOffsetCounts;      // initial tare until one is measured [counts]
-  std::int32_t tare_samples = 200;            // samples averaged for a tare at rest [-]
-  double tare_rest_tolerance_m = 2.0e-4;      // z may move at most this during a tare [m]
-  double effective_radius_m = rig_spec::kReferenceRadius_m;  // x = angle * radius for the reward [m]
+  double loadcell_N_per_count = 1.0 / rig_spec::kLoadCellCountsPerN;   // load-cell gain [N/count]
+  double loadcell_tare_counts = rig_spec::kLoadCellOffsetCounts;       // initial tare until one is measured [counts]
+  std::int32_t tare_samples = 200;                                     // samples averaged for a tare at rest [-]
+  double tare_rest_tolerance_m = 2.0e-4;                               // z may move at most this during a tare [m]
+  double effective_radius_m = rig_spec::kReferenceRadius_m;            // x = angle * radius for the reward [m]
   bool operator==(const CalibrationConfig&) const = default;
 };
 
 struct RewardConfig {
   double mass_kg = rig_spec::kRewardMass_kg;  // m of eq. 3.3 [kg] (the rigid wing's mass)
-  double min_work_J = 1e-6;  // below this a period carries NO_ENERGY [J]
+  double min_work_J = 1e-6;                   // below this a period carries NO_ENERGY [J]
   bool operator==(const RewardConfig&) const = default;
 };
 
 struct CenteringConfig {
   double stroke_m = rig_spec::kStroke_m;  // configured stroke 2R of the scotch yoke [m]
-  double stroke_tolerance_m = 0.005;     // |span - stroke| above this is a fault [m]
-  double speed_mps = 0.05;               // slow turn: crank rate target = speed_mps / (stroke_m / 2) [m/s]
-  double torque_Nm = 0.3;                // largest |torque| the slow turn may use [N m]
-  double speed_kp_Nms_per_rad = 0.01;    // speed loop: motor torque per crank rate error [N m s/rad]
-  double speed_ki_Nm_per_rad = 0.01;     // speed loop: integral gain [N m/rad]
-  double reversal_hysteresis_m = 0.002;  // z must fall back this far to count a turning point [m]
-  double timeout_s = 40.0;               // whole centering must finish within this [s]
-  double settle_tolerance_m = 0.001;     // |z| below this counts as centred [m]
-  double settle_speed_mps = 0.01;        // |z-dot| below this counts as at rest [m/s]
-  double settle_time_s = 0.2;            // centred and at rest for this long -> READY [s]
+  double stroke_tolerance_m = 0.005;      // |span - stroke| above this is a fault [m]
+  double speed_mps = 0.05;                // slow turn: crank rate target = speed_mps / (stroke_m / 2) [m/s]
+  double torque_Nm = 0.3;                 // largest |torque| the slow turn may use [N m]
+  double speed_kp_Nms_per_rad = 0.01;     // speed loop: motor torque per crank rate error [N m s/rad]
+  double speed_ki_Nm_per_rad = 0.01;      // speed loop: integral gain [N m/rad]
+  double reversal_hysteresis_m = 0.002;   // z must fall back this far to count a turning point [m]
+  double timeout_s = 40.0;                // whole centering must finish within this [s]
+  double settle_tolerance_m = 0.001;      // |z| below this counts as centred [m]
+  double settle_speed_mps = 0.01;         // |z-dot| below this counts as at rest [m/s]
+  double settle_time_s = 0.2;             // centred and at rest for this long -> READY [s]
   bool operator==(const CenteringConfig&) const = default;
 };
 

@@ -1,4 +1,4 @@
-// Drivers: the four CAN devices seen as calibrated signals (DESIGN §3.4, §4). Frames are decoded as
+// Drivers: the four CAN devices seen as calibrated signals (docs/design.md §3.4, §4). Frames are decoded as
 // they arrive (on_frame); once per tick take() turns the PDOs that echo the last SYNC into one
 // Sample in SI units. A PDO with a stale counter is not fresh: the previous value is held and the
 // device counts as lost for that tick. All of it is noexcept and allocation-free.
@@ -8,8 +8,8 @@
 
 #include <array>
 #include <cstdint>
-#include <heave/common/can_frames.hpp>
 
+#include "heave/common/can_frames.hpp"
 #include "heave/rig/config.hpp"
 
 namespace heave::rig {

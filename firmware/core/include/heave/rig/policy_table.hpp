@@ -6,7 +6,8 @@
 
 #include <array>
 #include <cstdint>
-#include <heave/common/waveform.hpp>
+
+#include "heave/common/waveform.hpp"
 
 namespace heave::rig {
 

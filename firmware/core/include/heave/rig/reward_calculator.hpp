@@ -1,13 +1,13 @@
-// RewardCalculator (thesis §3.6, DESIGN §3.2): heave::RewardIntegrator over each period, fed with
+// RewardCalculator (thesis §3.6, docs/design.md §3.2): heave::RewardIntegrator over each period, fed with
 // exactly the samples the loop used (x-dot from the rotary encoder, z-dot from the linear encoder,
 // tared F_z), plus tracking RMS and flags; finish() yields the period's heave::trial_t.
 #pragma once
 
 #include <cstdint>
-#include <heave/common/reward_integrator.hpp>
-#include <heave/trial_t.hpp>
 
+#include "heave/common/reward_integrator.hpp"
 #include "heave/rig/config.hpp"
+#include "heave/trial_t.hpp"
 
 namespace heave::rig {
 

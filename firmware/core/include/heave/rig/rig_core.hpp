@@ -1,4 +1,4 @@
-// RigCore: the whole I/O-free firmware logic of heave-rig behind one object (thesis §3.4, DESIGN §4).
+// RigCore: the whole I/O-free firmware logic of heave-rig behind one object (thesis §3.4, docs/design.md §4.1).
 // The control loop (control_loop.hpp, rig-io) owns the bus and the clock and calls, every tick:
 //     for each received frame: core.on_frame(frame, rx_time_us);
 //     core.tick(now_us, outbox);            // outbox is cleared by tick() then filled
@@ -30,16 +30,16 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/raw_sample_t.hpp>
-#include <heave/status_t.hpp>
-#include <heave/trial_t.hpp>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "heave/command_t.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/rig/config.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 namespace heave::rig {
 

@@ -1,4 +1,4 @@
-// Safety: every check the rig makes on each tick, in one place (thesis §3.4, DESIGN §4). check()
+// Safety: every check the rig makes on each tick, in one place (thesis §3.4, docs/design.md §5.3). check()
 // returns the first fault found this tick (FaultCode::None when all is well); the caller applies
 // the fault's documented action (faults.hpp, docs/faults.md). noexcept, allocation-free.
 #pragma once

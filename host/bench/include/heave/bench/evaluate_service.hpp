@@ -24,8 +24,7 @@ class EvaluateService {
  public:
   // `trace` (may be null) receives CSV lines "flaps,fraction" of the reported mean's noise-free
   // reward relative to the task's optimum (`optimum`, or computed when <= 0), every `trace_every` flaps.
-  EvaluateService(FlapTask& task, long budget, std::FILE* trace = nullptr, long trace_every = 25,
-                  double optimum = 0.0);
+  EvaluateService(FlapTask& task, long budget, std::FILE* trace = nullptr, long trace_every = 25, double optimum = 0.0);
 
   std::string handle(const std::string& line);  // one request -> one response (no newline)
   bool finished() const { return finished_; }

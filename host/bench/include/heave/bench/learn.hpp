@@ -16,16 +16,27 @@
 namespace heave::bench {
 
 enum class Algo {
-  WpGaussian, WpShell, WpReshaped, WpReshapedShell, WpAntitheticShell, WpAntitheticReshapedShell,
-  Spsa, Ars, Pgpe, Cmaes, Bobyqa, Sbplx, Cobyla
+  WpGaussian,
+  WpShell,
+  WpReshaped,
+  WpReshapedShell,
+  WpAntitheticShell,
+  WpAntitheticReshapedShell,
+  Spsa,
+  Ars,
+  Pgpe,
+  Cmaes,
+  Bobyqa,
+  Sbplx,
+  Cobyla
 };
 const std::vector<Algo>& all_algorithms();
 std::string algo_name(Algo a);  // wp-gaussian, ..., wp-reshaped-shell, wp-antithetic-shell, spsa, ...
 std::optional<Algo> parse_algo(const std::string& name);
 
 struct Hyper {
-  int index = 4;       // 0..8 in the sweep grid; 4 = the base setting (s = p = 1)
-  double centre = 1.0; // the grid's centre: s and p are multiplied by it (an extended sweep)
+  int index = 4;        // 0..8 in the sweep grid; 4 = the base setting (s = p = 1)
+  double centre = 1.0;  // the grid's centre: s and p are multiplied by it (an extended sweep)
   double step_scale() const;
   double perturb_scale() const;
   std::string label(Algo a) const;  // the concrete values, e.g. "lr=2 sigma=0.05"
@@ -46,10 +57,10 @@ struct RunSpec {
 
 struct RunResult {
   std::vector<TraceRecorder::Point> trace;
-  long flaps = 0;            // flaps spent (== budget for a complete run)
-  long refused = 0;          // parameters the rig would refuse (reward 0, flap spent)
+  long flaps = 0;    // flaps spent (== budget for a complete run)
+  long refused = 0;  // parameters the rig would refuse (reward 0, flap spent)
   double wall_s = 0.0;
-  std::string error;         // empty on success
+  std::string error;  // empty on success
 };
 
 RunResult run_one(const RunSpec& spec);

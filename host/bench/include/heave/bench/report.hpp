@@ -27,17 +27,17 @@ struct Summary {
   int reached90 = 0, reached95 = 0;
   double median90 = 0, q25_90 = 0, q75_90 = 0;  // +inf where fewer than that share reached
   double median95 = 0, q25_95 = 0, q75_95 = 0;
-  double ert95 = 0;                             // COCO's ERT: flaps spent over all runs / successes
+  double ert95 = 0;                                       // COCO's ERT: flaps spent over all runs / successes
   double final_median = 0, final_q25 = 0, final_q75 = 0;  // fraction of the optimum at the budget
-  double auc = 0;                               // mean fraction over the run (the sweep's score)
+  double auc = 0;                                         // mean fraction over the run (the sweep's score)
 };
 
 double quantile(std::vector<double> v, double q);  // linear interpolation; +inf propagates
 Summary summarise(const std::vector<const RunRecord*>& runs);
 
 void write_runs_csv(const std::filesystem::path& path, const std::vector<RunRecord>& runs);
-void write_summary(const std::filesystem::path& csv, const std::filesystem::path& md,
-                   const std::vector<Summary>& rows, const std::map<TaskKind, double>& optima, long budget);
+void write_summary(const std::filesystem::path& csv, const std::filesystem::path& md, const std::vector<Summary>& rows,
+                   const std::map<TaskKind, double>& optima, long budget);
 // curves-TASK.dat (flaps, then median q25 q75 per algorithm) and curves-TASK.png by gnuplot.
 // Returns the PNGs written; throws std::runtime_error when gnuplot fails.
 std::vector<std::filesystem::path> write_curves(const std::filesystem::path& dir, const std::vector<RunRecord>& runs,

@@ -30,8 +30,8 @@ std::string task_name(TaskKind kind);
 
 struct TaskSpec {
   TaskKind kind = TaskKind::Rigid;
-  Eigen::VectorXd x0;          // start: the smoothed square's knots, peak-normalised (as the session starts)
-  learning::peers::Box box;    // [-1.5, 1.5] per knot (the session's knot_bound)
+  Eigen::VectorXd x0;        // start: the smoothed square's knots, peak-normalised (as the session starts)
+  learning::peers::Box box;  // [-1.5, 1.5] per knot (the session's knot_bound)
   double period_s = 1.0, amplitude_m = 0.05;
   // The reward's unit (thesis §3.6: m in 1/(mg·...) is a free scale) differs per wing; a learner whose
   // step is proportional to the reward (WP, SPSA) gets its rate multiplied by this, as `heave demo`

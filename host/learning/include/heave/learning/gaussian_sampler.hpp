@@ -7,7 +7,7 @@ namespace heave::learning {
 
 class GaussianSampler final : public Sampler {
  public:
-  GaussianSampler(std::size_t n, double sigma);            // isotropic; throws on n = 0 or σ ≤ 0
+  GaussianSampler(std::size_t n, double sigma);             // isotropic; throws on n = 0 or σ ≤ 0
   explicit GaussianSampler(const Eigen::VectorXd& sigmas);  // per-axis; throws on σ_i < 0 or all zero
 
   std::string_view name() const override { return "gaussian"; }

@@ -17,9 +17,9 @@ class GradientEstimate {
   // One finished trial: perturbation z, reward r, and the update it caused rescaled by the
   // inverse sampling variances, Σ⁻¹Δw (an unbiased gradient sample; see WeightPerturbation).
   virtual void observe(const Eigen::VectorXd& z, double reward, const Eigen::VectorXd& update) = 0;
-  virtual bool ready() const = 0;                  // enough data for a meaningful estimate
-  virtual Eigen::VectorXd gradient() const = 0;    // direction of the reward's gradient (sign irrelevant)
-  virtual std::string save_state() const = 0;      // exact text
+  virtual bool ready() const = 0;                // enough data for a meaningful estimate
+  virtual Eigen::VectorXd gradient() const = 0;  // direction of the reward's gradient (sign irrelevant)
+  virtual std::string save_state() const = 0;    // exact text
   virtual void restore_state(const std::string& text) = 0;
   virtual std::unique_ptr<GradientEstimate> clone() const = 0;
 };
@@ -44,10 +44,10 @@ class MomentumEstimate final : public GradientEstimate {
 enum class RobustLoss { Huber, Cauchy, None };
 
 struct RegressionFit {
-  double intercept = 0.0;      // a
-  Eigen::VectorXd gradient;    // g in r ≈ a + gᵀz
-  Eigen::MatrixXd covariance;  // of g (M-estimator sandwich; least squares with no loss)
-  double residual_scale = 0.0; // effective residual sd of the fit
+  double intercept = 0.0;       // a
+  Eigen::VectorXd gradient;     // g in r ≈ a + gᵀz
+  Eigen::MatrixXd covariance;   // of g (M-estimator sandwich; least squares with no loss)
+  double residual_scale = 0.0;  // effective residual sd of the fit
   std::size_t samples = 0;
 };
 

@@ -41,17 +41,17 @@ using Cost = std::function<double(const Eigen::VectorXd&)>;
 
 struct MonteCarloOptions {
   std::size_t samples = 100000;
-  double noise_sd = 0.0;           // σ_v of additive Gaussian noise on each cost evaluation
+  double noise_sd = 0.0;  // σ_v of additive Gaussian noise on each cost evaluation
   std::uint64_t seed = 1;
-  bool baseline_is_cost = true;    // b = J(w) (the episodic baseline); else b = `baseline`
+  bool baseline_is_cost = true;  // b = J(w) (the episodic baseline); else b = `baseline`
   double baseline = 0.0;
 };
 
 struct MonteCarloResult {
   double snr = 0.0;
-  double standard_error = 0.0;     // delta-method SE of the ratio
-  double signal_power = 0.0;       // mean ‖Δw_∥‖² (η = 1)
-  double noise_power = 0.0;        // mean ‖Δw_⊥‖²
+  double standard_error = 0.0;  // delta-method SE of the ratio
+  double signal_power = 0.0;    // mean ‖Δw_∥‖² (η = 1)
+  double noise_power = 0.0;     // mean ‖Δw_⊥‖²
   std::size_t samples = 0;
 };
 

@@ -66,18 +66,18 @@ enum class SamplerKind { Gaussian, Shell, ReshapedGaussian, ReshapedShell };
 enum class EstimateKind { Momentum, Regression };
 
 struct WeightPerturbationConfig {
-  Eigen::VectorXd initial;          // w₀ (its size is N)
-  Eigen::VectorXd lower, upper;     // bounds on w (empty = unbounded; else size N, lower ≤ upper)
-  double sigma = 0.05;              // σ of the (matching) isotropic Gaussian
-  double learning_rate = 2.0;       // η > 0
+  Eigen::VectorXd initial;       // w₀ (its size is N)
+  Eigen::VectorXd lower, upper;  // bounds on w (empty = unbounded; else size N, lower ≤ upper)
+  double sigma = 0.05;           // σ of the (matching) isotropic Gaussian
+  double learning_rate = 2.0;    // η > 0
   BaselineMode baseline = BaselineMode::Online;
-  double baseline_decay = 0.8;      // γ in [0, 1) (online mode)
+  double baseline_decay = 0.8;  // γ in [0, 1) (online mode)
   SamplerKind sampler = SamplerKind::ReshapedShell;
-  double floor_fraction = 0.05;     // reshaping floor, fraction of C/N, in [0, 1]
+  double floor_fraction = 0.05;  // reshaping floor, fraction of C/N, in [0, 1]
   std::size_t max_reshape_dims = 20;
   std::size_t first_reshaped_trial = 8;  // 1-based trial of the first reshaped draw (≥ 2)
   EstimateKind estimate = EstimateKind::Momentum;
-  double momentum_decay = 0.9;      // β in [0, 1)
+  double momentum_decay = 0.9;        // β in [0, 1)
   std::size_t regression_window = 0;  // 0 = 4N
   RobustLoss regression_loss = RobustLoss::Huber;
   std::uint64_t seed = 1;
@@ -86,9 +86,9 @@ struct WeightPerturbationConfig {
 struct Ask {
   enum class Kind { Nominal, Perturbed, Mirrored };  // Mirrored: the −z partner (antithetic)
   Kind kind = Kind::Perturbed;
-  std::uint64_t trial = 0;        // 0-based index of this ask
-  Eigen::VectorXd z;              // perturbation applied (zero for Nominal)
-  Eigen::VectorXd policy;         // w + z, within bounds: the parameters to run
+  std::uint64_t trial = 0;  // 0-based index of this ask
+  Eigen::VectorXd z;        // perturbation applied (zero for Nominal)
+  Eigen::VectorXd policy;   // w + z, within bounds: the parameters to run
 };
 
 class WeightPerturbation {
@@ -146,10 +146,10 @@ class WeightPerturbation {
   std::uint64_t tells_ = 0;
   std::uint64_t updates_ = 0;
   // Antithetic pairing (state, saved): the pair being asked and the told Perturbed partner.
-  bool mirror_due_ = false;          // the next ask is the Mirrored partner of pair_trial_
-  std::uint64_t pair_trial_ = 0;     // trial of the pair's Perturbed ask
+  bool mirror_due_ = false;       // the next ask is the Mirrored partner of pair_trial_
+  std::uint64_t pair_trial_ = 0;  // trial of the pair's Perturbed ask
   Eigen::VectorXd pair_centre_, pair_z_;
-  bool partner_told_ = false;        // partner_reward_/partner_z_ hold partner_trial_'s tell
+  bool partner_told_ = false;  // partner_reward_/partner_z_ hold partner_trial_'s tell
   std::uint64_t partner_trial_ = 0;
   double partner_reward_ = 0.0;
   double partner_weight_ = 1.0;

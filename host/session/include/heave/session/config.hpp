@@ -7,8 +7,8 @@
 #include <string>
 #include <string_view>
 
-#include "heave/common/waveform.hpp"
 #include "heave/common/error.hpp"
+#include "heave/common/waveform.hpp"
 
 namespace heave::session {
 
@@ -39,14 +39,14 @@ struct LearnerConfig {
   // b in eq. 4.1: online (decaying average of past rewards, the thesis' ch. 5), episodic (the
   // unperturbed mean's reward, every other trial) or antithetic (pairs w ± z, b = the partner's reward).
   std::string baseline = "online";
-  double baseline_decay = 0.8;    // γ of the decaying average (online; antithetic reports it)
-  double knot_bound = 1.5;        // |knot| of the mean bounded here, in units of the start's peak knot
+  double baseline_decay = 0.8;  // γ of the decaying average (online; antithetic reports it)
+  double knot_bound = 1.5;      // |knot| of the mean bounded here, in units of the start's peak knot
   std::uint64_t seed = 1;
 };
 
 struct StopConfig {
-  int max_flaps = 1000;          // flap budget (every flap the rig reports counts)
-  int convergence_window = 0;    // trials in the moving average; 0 disables the convergence test
+  int max_flaps = 1000;            // flap budget (every flap the rig reports counts)
+  int convergence_window = 0;      // trials in the moving average; 0 disables the convergence test
   double convergence_tol = 0.002;  // stop when the window's mean improved less than this, relative
 };
 
@@ -56,12 +56,12 @@ struct LinkConfig {
   std::string command_channel = "HEAVE_COMMAND";
   std::string trial_channel = "HEAVE_TRIAL";
   std::string status_channel = "HEAVE_STATUS";
-  double heartbeat_s = 0.2;       // HEARTBEAT command period, keeps the rig's watchdog fed
-  double rig_timeout_s = 5.0;     // no status for this long: the rig is gone, stop with an error
-  double trial_timeout_s = 10.0;  // running but no trial for this long: stop with an error
-  double center_timeout_s = 60.0; // CENTER to READY
-  int max_fault_clears = 3;       // faults cleared automatically before giving up
-  std::string key_file;           // HMAC key (hex, mode 600) to sign with; "" = unsigned (docs/hardening.md)
+  double heartbeat_s = 0.2;        // HEARTBEAT command period, keeps the rig's watchdog fed
+  double rig_timeout_s = 5.0;      // no status for this long: the rig is gone, stop with an error
+  double trial_timeout_s = 10.0;   // running but no trial for this long: stop with an error
+  double center_timeout_s = 60.0;  // CENTER to READY
+  int max_fault_clears = 3;        // faults cleared automatically before giving up
+  std::string key_file;            // HMAC key (hex, mode 600) to sign with; "" = unsigned (docs/hardening.md)
 };
 
 struct LearnConfig {

@@ -8,10 +8,9 @@
 #include <optional>
 #include <string>
 
-#include "heave/auth/auth.hpp"
-
 #include <lcm/lcm-cpp.hpp>
 
+#include "heave/auth/auth.hpp"
 #include "heave/session/session.hpp"
 
 namespace heave::session {
@@ -36,7 +35,7 @@ class LcmRigPort final : public RigPort {
 };
 
 struct LcmRunResult {
-  bool ok = false;              // ended Done (budget, convergence, Ctrl-C), not Failed
+  bool ok = false;  // ended Done (budget, convergence, Ctrl-C), not Failed
   std::string outcome;
   long malformed_messages = 0;  // HEAVE_TRIAL/HEAVE_STATUS that did not decode
 };

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
 #include "heave/common/error.hpp"
 
 namespace heave::session {
@@ -25,11 +26,11 @@ class PlotError : public heave::Error {
 struct RunCurve {
   std::string name;
   double period_s = 1.0, amplitude_m = 0.03;
-  std::vector<double> rewards;                 // per trial
-  std::vector<double> last_flaps;              // the flap each trial ended on (x of the curve)
-  int flaps_per_candidate = 1;                 // flaps each trial's policy ran (settle + counted)
-  std::vector<std::array<double, 5>> means;    // learner mean after each trial
-  std::array<double, 5> start{};               // the start shape (config)
+  std::vector<double> rewards;               // per trial
+  std::vector<double> last_flaps;            // the flap each trial ended on (x of the curve)
+  int flaps_per_candidate = 1;               // flaps each trial's policy ran (settle + counted)
+  std::vector<std::array<double, 5>> means;  // learner mean after each trial
+  std::array<double, 5> start{};             // the start shape (config)
 };
 
 // Reads one run directory. Throws PlotError naming the file and what was wrong.

@@ -1,4 +1,4 @@
-// A learning run's directory (DESIGN §6):
+// A learning run's directory (docs/design.md §6.3):
 //   config.toml      the configuration as run
 //   events.lcmlog    append-only LCM event log (lcm-logplayer / lcm-spy read it): every policy and
 //                    command sent, every trial received, and the rig's status on every change
@@ -21,11 +21,11 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "heave/command_t.hpp"
+#include "heave/common/error.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/session/config.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
-#include "heave/session/config.hpp"
-#include "heave/common/error.hpp"
 
 namespace heave::session {
 

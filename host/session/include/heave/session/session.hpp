@@ -1,4 +1,4 @@
-// The learning session as a pure state machine (DESIGN §6): no sockets, no clock of its own.
+// The learning session as a pure state machine (docs/design.md §6.2): no sockets, no clock of its own.
 // A driver feeds it the rig's HEAVE_STATUS and HEAVE_TRIAL messages and the time, and it answers
 // through RigPort (policies and commands to send). `heave learn` drives it over LCM, `heave demo`
 // and the tests drive it against a simulated rig in one process.
@@ -26,12 +26,12 @@
 #include <vector>
 
 #include "heave/command_t.hpp"
+#include "heave/learning/weight_perturbation.hpp"
 #include "heave/policy_t.hpp"
-#include "heave/status_t.hpp"
-#include "heave/trial_t.hpp"
 #include "heave/session/config.hpp"
 #include "heave/session/run_directory.hpp"
-#include "heave/learning/weight_perturbation.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
 
 namespace heave::session {
 
@@ -49,11 +49,11 @@ const char* flap_use_name(FlapUse u);
 
 // One line of progress, after every flap.
 struct Progress {
-  std::int64_t flaps = 0;         // flaps received (the budget counts these)
-  std::int64_t trials = 0;        // trials told to the learner
-  double last_reward = 0.0;       // of the last flap
-  double moving_average = 0.0;    // of the last trials' rewards (window 50)
-  double best_reward = 0.0;       // best trial reward so far
+  std::int64_t flaps = 0;       // flaps received (the budget counts these)
+  std::int64_t trials = 0;      // trials told to the learner
+  double last_reward = 0.0;     // of the last flap
+  double moving_average = 0.0;  // of the last trials' rewards (window 50)
+  double best_reward = 0.0;     // best trial reward so far
   std::int64_t max_flaps = 0;
   FlapUse last_use = FlapUse::Counted;
 };
@@ -79,7 +79,7 @@ class Session {
   void start(double now_s);  // begin bringing the rig up
   void on_status(const heave::status_t& msg, double now_s);
   void on_trial(const heave::trial_t& msg, double now_s);
-  void poll(double now_s);   // heartbeats and timeouts; call at least every heartbeat_s
+  void poll(double now_s);                    // heartbeats and timeouts; call at least every heartbeat_s
   void request_stop(const std::string& why);  // Ctrl-C: finish cleanly
 
   Phase phase() const { return phase_; }
@@ -90,7 +90,7 @@ class Session {
   std::int64_t run_id() const { return run_id_; }
   Waveform mean_waveform() const;  // the learner's mean as a waveform at the run's T and A
   const std::vector<double>& trial_rewards() const { return trial_rewards_; }  // every trial, in order
-  std::int64_t gaps() const { return gaps_; }        // rig trial indices that never arrived
+  std::int64_t gaps() const { return gaps_; }                                  // rig trial indices that never arrived
   std::int64_t skipped() const { return skipped_; }  // candidates sent that never ran (or whose flaps were lost)
   std::int64_t host_rejected() const { return host_rejected_; }  // draws beyond the limits, drawn again
 
@@ -101,8 +101,8 @@ class Session {
  private:
   struct Candidate {
     heave::learning::Ask ask;
-    int flaps = 0;          // flaps the rig ran with it
-    int counted = 0;        // flaps counted into its trial
+    int flaps = 0;    // flaps the rig ran with it
+    int counted = 0;  // flaps counted into its trial
     double sum_w = 0.0, sum_wr = 0.0;
     bool sent = false, told = false;
   };
@@ -137,7 +137,7 @@ class Session {
   Phase phase_ = Phase::WaitRig;
   std::string outcome_;
   std::int64_t run_id_ = 0;
-  std::int64_t next_seq_ = 1;        // seq of the next candidate
+  std::int64_t next_seq_ = 1;  // seq of the next candidate
   std::int64_t command_seq_ = 1;
   std::map<std::int64_t, Candidate> candidates_;  // by policy seq, still in flight
   std::int64_t last_finished_seq_ = 0;

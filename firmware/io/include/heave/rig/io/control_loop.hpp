@@ -1,4 +1,4 @@
-// ControlLoop: the 1 kHz loop around RigCore (DESIGN §4): receive every frame -> core.on_frame,
+// ControlLoop: the 1 kHz loop around RigCore (docs/design.md §4.2, §4.4): receive every frame -> core.on_frame,
 // core.tick, send the outbox; then
 //   realtime: sleep to the next absolute deadline (clock_nanosleep, CLOCK_MONOTONIC, TIMER_ABSTIME);
 //   lockstep: wait only until every device answered the SYNC (bus wait_readable, with a timeout that
@@ -8,8 +8,6 @@
 // safe stop and the loop keeps ticking until the core says it is safe to exit.
 #pragma once
 
-#include <heave/status_t.hpp>
-
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -18,6 +16,7 @@
 #include <string>
 
 #include "heave/common/can_bus.hpp"
+#include "heave/status_t.hpp"
 
 namespace heave::rig {
 class RigCore;
@@ -31,14 +30,14 @@ enum class ClockMode { Realtime, Lockstep };
 
 struct LoopOptions {
   ClockMode clock = ClockMode::Realtime;
-  bool wait_policy = false;    // lockstep: at a boundary, wait for the host's next policy
-  bool lock_memory = true;     // mlockall(MCL_CURRENT | MCL_FUTURE) in realtime mode
-  int rt_priority = 0;         // SCHED_FIFO priority, 0 = stay SCHED_OTHER; capped at kMaxRtPriority
-  int cpu = -1;                // pin the loop thread to this CPU, -1 = no affinity
-  std::chrono::microseconds answer_timeout{100000};     // lockstep: wait this long for the PDOs
-  std::chrono::milliseconds wait_policy_timeout{10000}; // --wait-policy gives up after this (POLICY_LATE)
-  std::chrono::milliseconds shutdown_timeout{30000};    // safe stop must finish within this
-  double duration_s = 0.0;     // stop by itself after this much loop time, 0 = run until stopped
+  bool wait_policy = false;  // lockstep: at a boundary, wait for the host's next policy
+  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE) in realtime mode
+  int rt_priority = 0;       // SCHED_FIFO priority, 0 = stay SCHED_OTHER; capped at kMaxRtPriority
+  int cpu = -1;              // pin the loop thread to this CPU, -1 = no affinity
+  std::chrono::microseconds answer_timeout{100000};      // lockstep: wait this long for the PDOs
+  std::chrono::milliseconds wait_policy_timeout{10000};  // --wait-policy gives up after this (POLICY_LATE)
+  std::chrono::milliseconds shutdown_timeout{30000};     // safe stop must finish within this
+  double duration_s = 0.0;  // stop by itself after this much loop time, 0 = run until stopped
 };
 
 // Threaded IRQ handlers run at SCHED_FIFO 50 (PREEMPT_RT's default). The loop must stay below them:
@@ -111,8 +110,8 @@ class ControlLoop {
   std::int64_t sim_now_us_ = 0;
   std::int64_t iterations_ = 0;
   Wakeup* link_wakeup_ = nullptr;
-  std::size_t trials_waiting_ = 0;  // at the last wake_link(): a larger count is a new trial
-  bool raw_wake_sent_ = false;      // the raw queue stood above the mark at the last wake_link()
+  std::size_t trials_waiting_ = 0;    // at the last wake_link(): a larger count is a new trial
+  bool raw_wake_sent_ = false;        // the raw queue stood above the mark at the last wake_link()
   bool answers_drained_ = false;      // lockstep: every device answered and the bus was read empty
   bool policy_wait_gave_up_ = false;  // --wait-policy timed out at this boundary: run it late, once
   std::int64_t tick_period_ns_;

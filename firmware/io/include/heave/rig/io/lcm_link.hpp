@@ -1,4 +1,4 @@
-// LcmLink: heave-rig's side of the host link (DESIGN §3.3), on its own thread.
+// LcmLink: heave-rig's side of the host link (docs/design.md §3.3), on its own thread.
 // Subscribes HEAVE_POLICY and HEAVE_COMMAND and decodes the raw bytes itself, so a message with a
 // wrong fingerprint, random bytes, a truncated body or an oversized payload is rejected with a
 // reason that shows in HEAVE_STATUS (never dropped silently). Decoded messages go to
@@ -18,16 +18,6 @@
 // never reaches the core, so the policy executing keeps running.
 #pragma once
 
-#include "heave/auth/auth.hpp"
-#include "heave/common/error.hpp"
-
-#include "heave/rig/io/replay_guard.hpp"
-#include "heave/rig/io/wakeup.hpp"
-
-#include <heave/command_t.hpp>
-#include <heave/policy_t.hpp>
-#include <heave/status_t.hpp>
-
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -38,6 +28,14 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "heave/auth/auth.hpp"
+#include "heave/command_t.hpp"
+#include "heave/common/error.hpp"
+#include "heave/policy_t.hpp"
+#include "heave/rig/io/replay_guard.hpp"
+#include "heave/rig/io/wakeup.hpp"
+#include "heave/status_t.hpp"
 
 namespace lcm {
 class LCM;
@@ -50,7 +48,6 @@ class RigCore;
 
 namespace heave::rig::io {
 
-
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 
 struct LcmLinkOptions {
@@ -60,7 +57,7 @@ struct LcmLinkOptions {
   std::string trial_channel = "HEAVE_TRIAL";
   std::string status_channel = "HEAVE_STATUS";
   std::string raw_channel = "HEAVE_RAW";
-  double status_rate_hz = 20.0;          // DESIGN §3.3: 10-50 Hz
+  double status_rate_hz = 20.0;          // docs/design.md §3.3: 10-50 Hz
   bool publish_raw = false;              // HEAVE_RAW at the tick rate
   std::size_t max_message_bytes = 4096;  // a policy or command is < 200 bytes; more is an attack or a bug
   std::optional<heave::auth::Key> key;   // when set, only signed, fresh policies and commands pass
@@ -83,9 +80,9 @@ struct LinkDecision {
 struct LcmLinkCounters {
   std::uint64_t policies_received = 0, policies_rejected = 0;
   std::uint64_t commands_received = 0, commands_rejected = 0;
-  std::uint64_t malformed = 0;  // failed decoding (fingerprint, size, body)
-  std::uint64_t unauthenticated = 0;  // missing or wrong tag (key configured)
-  std::uint64_t replayed = 0;         // valid tag but seq not above the last accepted one
+  std::uint64_t malformed = 0;                   // failed decoding (fingerprint, size, body)
+  std::uint64_t unauthenticated = 0;             // missing or wrong tag (key configured)
+  std::uint64_t replayed = 0;                    // valid tag but seq not above the last accepted one
   std::uint64_t replay_state_save_failures = 0;  // the guard's state file could not be rewritten
   std::uint64_t trials_published = 0, status_published = 0, raw_published = 0;
 };

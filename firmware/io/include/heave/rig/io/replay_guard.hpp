@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+
 #include "heave/common/error.hpp"
 
 namespace heave::rig::io {

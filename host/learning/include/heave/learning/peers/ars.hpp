@@ -15,10 +15,10 @@
 namespace heave::learning::peers {
 
 struct ArsConfig {
-  double step = 0.02;       // α
-  double noise = 0.05;      // ν, exploration noise per parameter
-  int directions = 4;       // N directions per iteration (2N flaps)
-  int top = 2;              // b ≤ N directions used in the update
+  double step = 0.02;   // α
+  double noise = 0.05;  // ν, exploration noise per parameter
+  int directions = 4;   // N directions per iteration (2N flaps)
+  int top = 2;          // b ≤ N directions used in the update
   std::uint64_t seed = 1;
 };
 
@@ -38,11 +38,11 @@ class Ars final : public AskTellOptimizer {
   ArsConfig config_;
   Box box_;
   Eigen::VectorXd theta_, asked_;
-  Eigen::MatrixXd deltas_;                 // one direction per column
+  Eigen::MatrixXd deltas_;  // one direction per column
   std::vector<double> r_plus_, r_minus_;
   Rng rng_;
   AskTellGuard guard_;
-  int next_ = 0;                           // flap index within the iteration, 0 .. 2N−1
+  int next_ = 0;  // flap index within the iteration, 0 .. 2N−1
   std::uint64_t iterations_ = 0;
 };
 

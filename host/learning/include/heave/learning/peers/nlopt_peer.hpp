@@ -19,8 +19,8 @@ std::string_view to_string(NloptPeer p);
 
 struct NloptPeerConfig {
   NloptPeer algorithm = NloptPeer::Bobyqa;
-  double initial_step = 0.1;   // per parameter (trust-region radius / simplex size)
-  long budget = 1000;          // flaps, over all restarts
+  double initial_step = 0.1;  // per parameter (trust-region radius / simplex size)
+  long budget = 1000;         // flaps, over all restarts
 };
 
 // Called after every flap with the flap count so far and the incumbent (the would-be policy).

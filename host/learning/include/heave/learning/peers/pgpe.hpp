@@ -14,10 +14,10 @@
 namespace heave::learning::peers {
 
 struct PgpeConfig {
-  double sigma0 = 0.05;        // initial σ per parameter
-  double mean_rate = 0.1;      // α_μ (a step of at most α_μ |ε|)
-  double sigma_rate = 0.05;    // α_σ
-  double baseline_decay = 0.9; // b ← γ b + (1 − γ) r̄
+  double sigma0 = 0.05;         // initial σ per parameter
+  double mean_rate = 0.1;       // α_μ (a step of at most α_μ |ε|)
+  double sigma_rate = 0.05;     // α_σ
+  double baseline_decay = 0.9;  // b ← γ b + (1 − γ) r̄
   double sigma_min = 1e-3, sigma_max = 0.5;
   std::uint64_t seed = 1;
 };

@@ -15,9 +15,9 @@
 namespace heave::learning::peers {
 
 struct SpsaConfig {
-  double a = 0.01;      // step gain numerator; the first step moves θ by about a0 |ĝ|
-  double c = 0.05;      // perturbation size of the first iteration (per parameter)
-  double A = 50.0;      // stability constant (≈ 10 % of a 1000-flap budget's 500 iterations)
+  double a = 0.01;  // step gain numerator; the first step moves θ by about a0 |ĝ|
+  double c = 0.05;  // perturbation size of the first iteration (per parameter)
+  double A = 50.0;  // stability constant (≈ 10 % of a 1000-flap budget's 500 iterations)
   double alpha = 0.602;
   double gamma = 0.101;
   std::uint64_t seed = 1;
