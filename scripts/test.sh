@@ -6,6 +6,7 @@ scripts/setup.sh --cross   # also the cross toolchains and package tools: ctest 
 cmake --preset ci
 cmake --build --preset ci
 ctest --preset ci
+scripts/tidy.sh build/ci   # clang-tidy with .clang-tidy over the project's sources (about 5 min on 2 cores)
 scripts/sanitize.sh   # ASan+UBSan over unit/integration tests, TSan over the threaded ones (docs/hardening.md)
 # Every libFuzzer target 30 s from its seed corpus, with a fixed seed: each run of this command
 # tries the same inputs, so a red run is a regression, not a lucky find (docs/hardening.md; long,

@@ -27,10 +27,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
 
-// h / (1 + h), the implicit-Euler gain of a first-order lag; for the small h of a 1 ms tick its
-// series h (1 - h) is exact to h^3 and saves a division per state.
-inline double implicit_gain(double h) noexcept { return h < 0.01 ? h * (1.0 - h) : h / (1.0 + h); }
-
 constexpr double kPitchMountMass_kg = 0.10;  // the pitching wing's gears and mount: they heave but do not pitch
 }  // namespace
 
@@ -118,8 +114,9 @@ EIGEN_ALWAYS_INLINE Eigen::Map<Col> as_col(std::array<double, Plant::kStrips>& a
   return Eigen::Map<Col>(a.data());
 }
 
-// implicit_gain per strip, same bits as the scalar. The series branch is the rule at 1 kHz (the
-// first state always, the second up to |v| = 0.8 m/s), so the division is skipped when no strip needs it.
+// h / (1 + h) per strip, the implicit-Euler gain of a first-order lag; below h = 0.01 its series
+// h (1 - h), exact to h^3, saves a division. The series branch is the rule at 1 kHz (the first state
+// always, the second up to |v| = 0.8 m/s), so the division is skipped when no strip needs it.
 EIGEN_ALWAYS_INLINE Col implicit_gain(const Col& h) noexcept {
   Col g = h * (1.0 - h);
   if (h.maxCoeff() < 0.01) return g;
