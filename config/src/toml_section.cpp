@@ -8,12 +8,7 @@
 namespace heave::config {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format_number(v); }
 
 std::string range(double lo, double hi, bool open_lo) {
   return std::string(open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]";
@@ -24,6 +19,13 @@ std::string int_range(std::int64_t lo, std::int64_t hi) {
 }
 
 }  // namespace
+
+std::string format_number(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
 
 toml::table parse_toml(std::string_view text, std::string_view source) {
   try {

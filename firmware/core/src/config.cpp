@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <set>
-#include <sstream>
 
 #include "heave/config/toml_section.hpp"
 
@@ -14,12 +13,7 @@ using config::TomlSection;
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return config::format_number(v); }
 
 void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   const std::set<std::string> sections{"calibration", "reward", "centering", "control", "safety", "link", "limits"};

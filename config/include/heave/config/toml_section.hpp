@@ -15,6 +15,9 @@
 
 namespace heave::config {
 
+// A number as every config message prints it (10 significant digits).
+std::string format_number(double v);
+
 // Parses TOML text; a syntax error becomes "<source>:<line>:<column>: TOML syntax error: <what>".
 toml::table parse_toml(std::string_view text, std::string_view source);
 // The whole file as text; ConfigError "<hint>" naming the path when it cannot be read.
