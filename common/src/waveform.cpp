@@ -189,8 +189,8 @@ Waveform::Knots Waveform::knots_m() const noexcept {
 
 Waveform::Params Waveform::to_params(std::span<const double> values) {
   if (values.size() != kNumParams)
-    throw std::invalid_argument("a waveform has exactly " + std::to_string(kNumParams) + " shape parameters, not " +
-                                std::to_string(values.size()));
+    throw std::invalid_argument(std::string("a waveform has exactly ") + std::to_string(kNumParams) +
+                                " shape parameters, not " + std::to_string(values.size()));
   Params p{};
   std::copy(values.begin(), values.end(), p.begin());
   return p;

@@ -14,8 +14,14 @@ std::string range(double lo, double hi, bool open_lo) {
   return std::string(open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]";
 }
 
+// Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, a false positive) on "[" + to_string().
 std::string int_range(std::int64_t lo, std::int64_t hi) {
-  return "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  std::string s = "[";
+  s += std::to_string(lo);
+  s += ", ";
+  s += std::to_string(hi);
+  s += "]";
+  return s;
 }
 
 }  // namespace
