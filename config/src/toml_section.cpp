@@ -8,10 +8,8 @@
 namespace heave::config {
 namespace {
 
-std::string num(double v) { return format_number(v); }
-
 std::string range(double lo, double hi, bool open_lo) {
-  return std::string(open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]";
+  return std::string(open_lo ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + "]";
 }
 
 // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, a false positive) on "[" + to_string().
@@ -91,7 +89,8 @@ TomlSection& TomlSection::real(std::string_view key, double& dst, double lo, dou
     if (!n->is_number()) throw ConfigError(where(key) + " must be a number in " + range(lo, hi, open_lo));
     const double v = n->value<double>().value_or(NAN);
     if (!std::isfinite(v) || (open_lo ? v <= lo : v < lo) || v > hi)
-      throw ConfigError(where(key) + " = " + num(v) + " is outside the allowed range " + range(lo, hi, open_lo));
+      throw ConfigError(where(key) + " = " + format_number(v) + " is outside the allowed range " +
+                        range(lo, hi, open_lo));
     dst = v;
   }
   return *this;

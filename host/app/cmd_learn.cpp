@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "heave/auth/auth.hpp"
+#include "heave/common/clock.hpp"
 #include "heave/session/lcm_session.hpp"
 #include "heave/session/progress.hpp"
 #include "heave/session/run_directory.hpp"
@@ -50,7 +51,7 @@ void run_learn(const LearnOptions& o, int& exit_code) {
       LearnConfig cfg = load_config(o.config_path);
       if (!o.lcm_url.empty()) cfg.link.lcm_url = o.lcm_url;
       if (o.flaps > 0) cfg.stop.max_flaps = o.flaps;
-      if (cfg.run_id == 0) cfg.run_id = now_utime();
+      if (cfg.run_id == 0) cfg.run_id = heave::clock::wall_us();
       namespace fs = std::filesystem;  // a relative key_file is next to the config, like the rig's
       if (!o.key_file.empty())
         cfg.link.key_file = fs::absolute(o.key_file).string();

@@ -1,6 +1,5 @@
 #include "heave/simrig/session_rig.hpp"
 
-#include "heave/common/rig_spec.hpp"
 #include "heave/simrig/sim_rig.hpp"
 
 namespace heave::simrig {
@@ -32,8 +31,7 @@ void SessionRig::send_policy(const heave::policy_t& msg) {
 
 void SessionRig::send_command(const heave::command_t& msg) { rig_->core().submit_command(msg); }
 
-// Ticks counted, not microseconds: the session's clock is tick * kTick_s exactly.
-double SessionRig::sim_time_s() const { return static_cast<double>(rig_->loop().iterations()) * rig_spec::kTick_s; }
+double SessionRig::sim_time_s() const { return rig_->sim_time_s(); }
 
 bool SessionRig::run(session::Session& session, double max_sim_s) {
   rig::RigCore& core = rig_->core();

@@ -110,7 +110,11 @@ bool SimRig::center(std::int64_t max_ticks) {
 }
 
 std::int8_t SimRig::state() const noexcept { return impl_->core.state(); }
-double SimRig::sim_time_s() const noexcept { return static_cast<double>(impl_->loop.sim_time_us()) * 1e-6; }
+// Ticks times the tick, not the loop's integer microseconds: the same bits as a host that counts
+// ticks (the learning session's clock).
+double SimRig::sim_time_s() const noexcept {
+  return static_cast<double>(impl_->loop.iterations()) * impl_->core.config().control.tick_period_s;
+}
 std::string SimRig::bus_uri() const { return impl_->rig_bus->uri(); }
 rig::RigCore& SimRig::core() noexcept { return impl_->core; }
 rig::io::ControlLoop& SimRig::loop() noexcept { return impl_->loop; }

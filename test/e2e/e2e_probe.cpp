@@ -28,6 +28,7 @@
 
 #include "heave/command_t.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/messages.hpp"
 #include "heave/common/waveform.hpp"
 #include "heave/policy_t.hpp"
 #include "heave/sim/plant.hpp"
@@ -87,10 +88,7 @@ class Host {
     }
   }
   void command(std::int8_t c) {
-    heave::command_t m{};
-    m.run_id = kRunId;
-    m.seq = ++command_seq_;
-    m.command = c;
+    const heave::command_t m = heave::make_command(kRunId, ++command_seq_, c);
     lcm_.publish("HEAVE_COMMAND", &m);
   }
   void publish_policy(const heave::policy_t& p) { lcm_.publish("HEAVE_POLICY", &p); }
@@ -118,16 +116,7 @@ class Host {
 };
 
 heave::policy_t sine_policy(std::int64_t seq, double amplitude_m) {
-  const auto w = heave::Waveform::from_preset(heave::Preset::Sine, 1.0, amplitude_m);
-  heave::policy_t p{};
-  p.run_id = Host::kRunId;
-  p.seq = seq;
-  p.period_s = 1.0;
-  p.amplitude_m = amplitude_m;
-  p.num_params = 5;
-  p.params.assign(w.params().begin(), w.params().end());
-  p.tag_length = 0;
-  return p;
+  return heave::make_policy(Host::kRunId, seq, heave::Waveform::from_preset(heave::Preset::Sine, 1.0, amplitude_m));
 }
 
 std::vector<std::uint8_t> encode(const heave::policy_t& p) {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "heave/common/can_frames.hpp"
+#include "heave/common/messages.hpp"
 #include "heave/common/waveform.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/rig_core.hpp"
@@ -74,29 +75,14 @@ struct Harness {
   }
 
   CommandDecision command(std::int8_t cmd) {
-    heave::command_t m{};
-    m.utime = t_us;
-    m.run_id = run_id;
-    m.seq = ++cmd_seq;
-    m.command = cmd;
-    m.tag_length = 0;
-    return core.submit_command(m);
+    return core.submit_command(heave::make_command(run_id, ++cmd_seq, cmd, t_us));
   }
   PolicyDecision policy(heave::Preset preset, double period_s, double amplitude_m, std::int64_t seq = -1) {
     return policy(heave::Waveform::preset_params(preset), period_s, amplitude_m, seq);
   }
   PolicyDecision policy(const heave::Waveform::Params& p, double period_s, double amplitude_m, std::int64_t seq = -1) {
-    heave::policy_t m{};
-    m.utime = t_us;
-    m.run_id = run_id;
-    m.seq = seq >= 0 ? seq : ++pol_seq;
-    pol_seq = m.seq;
-    m.period_s = period_s;
-    m.amplitude_m = amplitude_m;
-    m.num_params = 5;
-    m.params.assign(p.begin(), p.end());
-    m.tag_length = 0;
-    return core.submit_policy(m);
+    pol_seq = seq >= 0 ? seq : pol_seq + 1;
+    return core.submit_policy(heave::make_policy(run_id, pol_seq, p, period_s, amplitude_m, t_us));
   }
   std::int8_t state() const { return core.state(); }
   FaultCode fault() const { return static_cast<FaultCode>(core.status_snapshot().fault_code); }

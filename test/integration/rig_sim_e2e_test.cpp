@@ -27,6 +27,7 @@
 #include "heave/command_t.hpp"
 #include "heave/common/can_bus.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/common/messages.hpp"
 #include "heave/common/waveform.hpp"
 #include "heave/policy_t.hpp"
 #include "heave/status_t.hpp"
@@ -127,21 +128,11 @@ struct Host {
     return true;
   }
   void command(std::int8_t c, std::int64_t seq) {
-    heave::command_t m{};
-    m.run_id = 7;
-    m.seq = seq;
-    m.command = c;
+    const heave::command_t m = heave::make_command(7, seq, c);
     lcm.publish("HEAVE_COMMAND", &m);
   }
   void policy(std::int64_t seq) {
-    const auto w = heave::Waveform::from_preset(heave::Preset::Sine, 1.0, 0.03);
-    heave::policy_t p{};
-    p.run_id = 7;
-    p.seq = seq;
-    p.period_s = 1.0;
-    p.amplitude_m = 0.03;
-    p.num_params = 5;
-    p.params.assign(w.params().begin(), w.params().end());
+    const heave::policy_t p = heave::make_policy(7, seq, heave::Waveform::from_preset(heave::Preset::Sine, 1.0, 0.03));
     lcm.publish("HEAVE_POLICY", &p);
   }
 };

@@ -2,7 +2,6 @@
 #include "heave/session/config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <vector>
 

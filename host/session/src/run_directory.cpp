@@ -69,8 +69,6 @@ bool decode_into(const lcm::LogEvent& e, Msg& out) {
 
 }  // namespace
 
-std::int64_t now_utime() { return heave::clock::wall_us(); }
-
 const char* RunDirectory::flaps_csv_header() {
   return "flap,utime_us,run_id,rig_trial_index,policy_seq,reward,distance_m,work_J,tracking_rms_m,"
          "mean_rate_radps,period_s,rig_flags,use,weight\n";
@@ -149,7 +147,7 @@ void RunDirectory::open_files(bool fresh) {
 void RunDirectory::write_event(const std::string& channel, const void* data, int size, bool sync) {
   lcm::LogEvent e;
   e.eventnum = 0;
-  e.timestamp = now_utime();
+  e.timestamp = heave::clock::wall_us();
   e.channel = channel;
   e.datalen = size;
   e.data = const_cast<void*>(data);
@@ -198,7 +196,7 @@ void RunDirectory::append_trial_row(const std::string& row) {
 }
 
 void RunDirectory::note(const std::string& text) {
-  std::fprintf(notes_, "%lld %s\n", static_cast<long long>(now_utime()), text.c_str());
+  std::fprintf(notes_, "%lld %s\n", static_cast<long long>(heave::clock::wall_us()), text.c_str());
   std::fflush(notes_);
 }
 

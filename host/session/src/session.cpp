@@ -5,11 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 
+#include "heave/common/clock.hpp"
 #include "heave/common/messages.hpp"
 
 namespace heave::session {
 namespace {
+
+// A learner's vector as the span the waveform and the message builders take.
+std::span<const double> values_of(const Eigen::VectorXd& v) { return {v.data(), static_cast<std::size_t>(v.size())}; }
 
 constexpr std::size_t kAverageWindow = 50;
 constexpr double kClearWait_s = 2.0;  // CLEAR_FAULT not taken within this: try again or give up
@@ -93,9 +98,9 @@ Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, Ses
       rig_(rig),
       observer_(observer),
       learner_(std::make_unique<heave::learning::WeightPerturbation>(learner_config(config))) {
-  run_id_ = config_.run_id != 0 ? config_.run_id : now_utime();
+  run_id_ = config_.run_id != 0 ? config_.run_id : heave::clock::wall_us();
   // Wall-clock based, so a resumed host's commands still count as newer than the old host's.
-  command_seq_ = now_utime();
+  command_seq_ = heave::clock::wall_us();
   progress_.max_flaps = config_.stop.max_flaps;
 }
 
@@ -103,8 +108,7 @@ Session::~Session() = default;
 
 Waveform Session::mean_waveform() const {
   const Eigen::VectorXd& mean = learner_->mean();
-  return Waveform(Waveform::to_params({mean.data(), static_cast<std::size_t>(mean.size())}), config_.policy.period_s,
-                  config_.policy.amplitude_m);
+  return Waveform(Waveform::to_params(values_of(mean)), config_.policy.period_s, config_.policy.amplitude_m);
 }
 
 void Session::note(const std::string& text) {
@@ -122,7 +126,7 @@ void Session::set_phase(Phase p, const std::string& why) {
 }
 
 void Session::command(std::int8_t cmd, double now_s) {
-  const command_t m = make_command(run_id_, command_seq_++, cmd, now_utime());
+  const command_t m = make_command(run_id_, command_seq_++, cmd, heave::clock::wall_us());
   if (dir_ && cmd != command_t::HEARTBEAT) dir_->log_command(m);
   rig_.send_command(m);
   last_heartbeat_s_ = now_s;
@@ -135,8 +139,7 @@ std::int64_t Session::new_candidate() {
   // (the same as the rig never having run it; an antithetic pair starts again).
   for (int tries = 0;; ++tries) {
     c.ask = learner_->ask();
-    const Waveform::Params p =
-        Waveform::to_params({c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())});
+    const Waveform::Params p = Waveform::to_params(values_of(c.ask.policy));
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
     ++host_rejected_;
@@ -151,8 +154,8 @@ std::int64_t Session::new_candidate() {
 
 void Session::send_candidate(std::int64_t seq, double now_s) {
   Candidate& c = candidates_.at(seq);
-  const policy_t m = make_policy(run_id_, seq, {c.ask.policy.data(), static_cast<std::size_t>(c.ask.policy.size())},
-                                 config_.policy.period_s, config_.policy.amplitude_m, now_utime());
+  const policy_t m = make_policy(run_id_, seq, values_of(c.ask.policy), config_.policy.period_s,
+                                 config_.policy.amplitude_m, heave::clock::wall_us());
   c.sent = true;
   // The candidate is in a checkpoint before the rig can run it, so resume can always tell it.
   checkpoint();

@@ -121,7 +121,4 @@ class RunDirectory {
   bool durable_ = true;
 };
 
-// Microseconds since the Unix epoch (the utime of every message).
-std::int64_t now_utime();
-
 }  // namespace heave::session
