@@ -1,6 +1,8 @@
 // Keeps common/heave.dbc honest: every message the codec encodes is decoded here from the DBC's own
 // BO_/SG_ definitions (a minimal reader of the subset the file uses) and must give the same values.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -126,6 +128,50 @@ TEST_F(Dbc, DescribesNoMessageTheCodecDoesNotKnow) {
   EXPECT_EQ(dbc.size(), 15u);  // SYNC, 4 PDOs, DRIVE_COMMAND, 4 EMCY, 5 heartbeats
   EXPECT_TRUE(dbc.count(kSyncId));
   EXPECT_TRUE(dbc.count(kDriveCommandId));
+}
+
+// A candump -l log (HEAVE_CANDUMP_LOG; scripts/vm-test.sh records one on vcan0 inside a VM): every
+// frame is a classic frame, every one whose id the DBC describes has the DBC's DLC and decodes, and
+// the rest are no more than the HEAVE_CANDUMP_FOREIGN frames the test injected (candump drops what
+// it had queued when the link goes down mid-run, so some may be missing). Skipped without the log.
+TEST_F(Dbc, DecodesACandumpLog) {
+  const char* path = std::getenv("HEAVE_CANDUMP_LOG");
+  if (path == nullptr) GTEST_SKIP() << "HEAVE_CANDUMP_LOG is not set (scripts/vm-test.sh sets it)";
+  const char* foreign_env = std::getenv("HEAVE_CANDUMP_FOREIGN");
+  const long expected_foreign = foreign_env ? std::strtol(foreign_env, nullptr, 10) : 0;
+  std::ifstream in(path);
+  ASSERT_TRUE(in.good()) << path;
+  // "(1734512345.123456) vcan0 080#01": 3 hex digits a standard id, 8 an extended one; "R" an RTR.
+  const std::regex frame(R"(^\(\d+\.\d+\) \w+ ([0-9A-F]{3}|[0-9A-F]{8})#(R\d?|(?:[0-9A-F]{2}){0,8})$)");
+  std::map<unsigned, long> known;
+  long foreign = 0, lines = 0;
+  std::string line;
+  std::smatch m;
+  while (std::getline(in, line)) {
+    ++lines;
+    ASSERT_TRUE(std::regex_match(line, m, frame)) << "line " << lines << " is no classic CAN frame: " << line;
+    const unsigned id = std::stoul(m[1], nullptr, 16);
+    const auto msg = dbc.find(id);
+    if (m[1].length() == 8 || m[2].str().rfind('R', 0) == 0 || msg == dbc.end()) {
+      ++foreign;
+      continue;
+    }
+    can_frame f{};
+    f.can_id = id;
+    f.can_dlc = static_cast<std::uint8_t>(m[2].length() / 2);
+    for (std::size_t i = 0; i < f.can_dlc; ++i)
+      f.data[i] = std::uint8_t(std::stoul(m[2].str().substr(2 * i, 2), nullptr, 16));
+    ASSERT_EQ(f.can_dlc, msg->second.dlc) << "line " << lines << ": " << line;
+    for (const auto& [name, sig] : msg->second.signals) EXPECT_FALSE(std::isnan(value(msg->second, f, name))) << name;
+    ++known[id];
+  }
+  EXPECT_GT(lines, 0) << path << " holds no frames";
+  EXPECT_LE(foreign, expected_foreign) << "frames the DBC does not describe (extended, RTR or unknown ids)";
+  if (expected_foreign > 0) {
+    EXPECT_GT(foreign, 0) << "none of the injected foreign frames is in the log";
+  }
+  for (const auto& [id, n] : known) std::printf("candump: 0x%03X %ld frames\n", id, n);
+  std::printf("candump: %ld frames, %ld decoded against the DBC, %ld foreign\n", lines, lines - foreign, foreign);
 }
 
 }  // namespace
