@@ -21,6 +21,9 @@ heave_add_fuzzer(fuzz_policy_handler LIBS heave_rig_io heave_auth)
 heave_add_fuzzer(fuzz_command_handler LIBS heave_rig_io heave_auth)
 heave_add_fuzzer(fuzz_rig_config LIBS heave_rig_core)
 heave_add_fuzzer(fuzz_waveform_validate LIBS heave_common)
+if(TARGET heave_session)  # the host's config loader (absent from a firmware-only tree)
+  heave_add_fuzzer(fuzz_learn_config LIBS heave_session)
+endif()
 
 # Writes the seed corpora under fuzz/corpus/ (checked in; rerun after a message or frame change).
 add_executable(fuzz_make_seeds make_seeds.cpp)

@@ -171,6 +171,22 @@ void config_seeds(const fs::path& d, const std::string& rig_toml) {
   write(d, "cross_field.toml", Blob(bad.begin(), bad.end()));
 }
 
+// heave learn's config (fuzz_learn_config): the shipped learn.toml, a small one, one that validate() refuses.
+void learn_config_seeds(const fs::path& d, const std::string& learn_toml) {
+  std::ifstream in(learn_toml);
+  if (!in) throw std::runtime_error("cannot read " + learn_toml);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string t = ss.str();
+  write(d, "learn.toml", Blob(t.begin(), t.end()));
+  const std::string small =
+      "[policy]\nstart = \"triangle\"\n[learner]\nbaseline = \"antithetic\"\nsigma = 0.1\n[stop]\nmax_flaps = 50\n"
+      "[link]\nkey_file = \"rig.key\"\n";
+  write(d, "small.toml", Blob(small.begin(), small.end()));
+  const std::string bad = "[policy]\nperiod_s = 20.0\n";  // beyond the waveform limits' longest period
+  write(d, "out_of_range.toml", Blob(bad.begin(), bad.end()));
+}
+
 void waveform_seeds(const fs::path& d) {
   Blob raw{1};
   for (double p : Waveform::preset_params(Preset::Sine)) put_f64(raw, p);
@@ -189,8 +205,9 @@ void waveform_seeds(const fs::path& d) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: fuzz_make_seeds OUT_DIR RIG_TOML (e.g. fuzz/corpus firmware/config/rig.toml)\n";
+  if (argc != 4) {
+    std::cerr << "usage: fuzz_make_seeds OUT_DIR RIG_TOML LEARN_TOML (e.g. fuzz/corpus firmware/config/rig.toml "
+                 "host/config/learn.toml)\n";
     return 2;
   }
   const fs::path out = argv[1];
@@ -200,6 +217,7 @@ int main(int argc, char** argv) {
   command_seeds(out / "fuzz_command_handler");
   config_seeds(out / "fuzz_rig_config", argv[2]);
   waveform_seeds(out / "fuzz_waveform_validate");
+  learn_config_seeds(out / "fuzz_learn_config", argv[3]);
   std::cout << "seed corpora written under " << out << "\n";
   return 0;
 }

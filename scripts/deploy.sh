@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # heave-deploy: install heave-rig on a rig target over ssh, restart it, and confirm over LCM.
 #   scripts/deploy.sh --target root@rig [--arch aarch64|i686|x86_64] [--config rig.toml]
-#                     [--defaults heave-rig.default] [--package heave-rig_*.deb] [--force]
+#                     [--defaults heave-rig.default] [--package heave-rig_*.deb] [--force] [--host-key FILE]
 #   scripts/deploy.sh --target root@rig --rollback [--force]
 # Steps: ask the rig over LCM for its state (refuse while RUNNING, CENTERING or STOPPING unless
 # --force), build or pick the package, copy it over ssh, install it (the target keeps the previous
-# package for --rollback), restart the service, wait for HEAVE_STATUS with the new version.
+# package for --rollback), restart the service, wait for HEAVE_STATUS with the new version, then
+# fetch the rig's HMAC key into --host-key (default ~/.config/heave/rig.key) unless it exists.
 # Exit: 0 deployed and heard; 1 failed; 2 bad usage; 3 refused (rig busy); 4 installed but silent.
 set -euo pipefail
 
-usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "heave-deploy: $1" >&2; exit "${2:-1}"; }
 
 here=$(cd "$(dirname "$(readlink -f "$0")")" && pwd)
@@ -22,6 +23,7 @@ lcm_url=${HEAVE_LCM_URL:-udpm://239.255.76.67:7667?ttl=1}
 status_timeout=20 probe_timeout=2
 ssh_opts=(-o BatchMode=yes -o ConnectTimeout=10)
 heave_bin=${HEAVE_BIN:-}
+host_key=${XDG_CONFIG_HOME:-${HOME:-/root}/.config}/heave/rig.key
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --target) target=${2:?--target needs user@host}; shift 2 ;;
@@ -36,6 +38,8 @@ while [[ $# -gt 0 ]]; do
     --ssh-key|-i) ssh_opts+=(-i "${2:?-i needs a key file}"); shift 2 ;;
     --port|-p) ssh_opts+=(-p "${2:?-p needs a port}"); shift 2 ;;
     --heave) heave_bin=${2:?--heave needs the heave binary}; shift 2 ;;
+    --host-key) host_key=${2:?--host-key needs a file}; shift 2 ;;
+    --no-host-key) host_key=""; shift ;;
     --rollback) rollback=1; shift ;;
     --force) force=1; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -120,3 +124,16 @@ if ! status=$("$heave_bin" rig-status --lcm-url "$lcm_url" --timeout "$status_ti
   die "heave-rig $installed is installed on $target but no HEAVE_STATUS with that version arrived on $lcm_url" 4
 fi
 echo "heave-deploy: $target runs $(sed -n 's/^version=//p' <<<"$status"), state $(sed -n 's/^state=//p' <<<"$status")"
+
+# 5. The host signs with the key the package made on the rig (docs/hardening.md), fetched over this
+# same ssh: heave keygen --from checks it is a key and writes it with mode 600.
+if [[ -n $host_key && $rollback -eq 0 ]]; then
+  if [[ -e $host_key ]]; then
+    echo "heave-deploy: host key $host_key kept (remove it, or run heave keygen --from, to fetch the rig's again)"
+  else
+    keygen_ssh=()
+    for a in "${ssh_opts[@]}"; do keygen_ssh+=("--ssh-arg=$a"); done
+    "$heave_bin" keygen --from "$target" --out "$host_key" "${keygen_ssh[@]}" ||
+      die "heave-rig is installed on $target, but its key could not be fetched into $host_key"
+  fi
+fi

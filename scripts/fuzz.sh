@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets_all=(fuzz_can_frames fuzz_rig_frames fuzz_policy_handler fuzz_command_handler fuzz_rig_config
-             fuzz_waveform_validate)
+             fuzz_waveform_validate fuzz_learn_config)
 
 build=${HEAVE_BUILD_PREFIX:-build/}fuzz  # HEAVE_BUILD_PREFIX=build- builds in build-fuzz/
 cmake --preset fuzz -B "$build" >/dev/null
@@ -20,7 +20,7 @@ cmake --build "$build" -j2 --target heave_fuzzers fuzz_make_seeds
 bin=$build/fuzz
 
 if [[ "${1:-}" == "--seeds" ]]; then
-  "$bin/fuzz_make_seeds" fuzz/corpus firmware/config/rig.toml  # rewrites the seeds, keeps merged inputs
+  "$bin/fuzz_make_seeds" fuzz/corpus firmware/config/rig.toml host/config/learn.toml  # rewrites the seeds, keeps merged inputs
   exit 0
 fi
 if [[ "${1:-}" == "--merge" ]]; then

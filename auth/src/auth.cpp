@@ -1,7 +1,9 @@
 #include "heave/auth/auth.hpp"
 
+#include <fcntl.h>
 #include <sodium.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
@@ -104,6 +106,31 @@ Key load_key_file(const std::string& path) {
     return parse_key_hex(text);
   } catch (const AuthError& e) {
     throw AuthError("key file " + path + ": " + e.what());
+  }
+}
+
+Key generate_key(std::size_t bytes) {
+  ensure_sodium();
+  std::vector<std::uint8_t> b(bytes);
+  randombytes_buf(b.data(), b.size());
+  return Key(std::move(b));  // checks the length
+}
+
+void write_key_file(const std::string& path, const Key& key) {
+  std::string hex(key.size() * 2 + 1, '\0');
+  sodium_bin2hex(hex.data(), hex.size(), key.data(), key.size());
+  hex.back() = '\n';
+  Wipe wipe{hex};
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0)
+    throw AuthError("key file " + path + ": " + std::strerror(errno) +
+                    (errno == EEXIST ? " (a key is never overwritten: remove it first to replace it)" : ""));
+  const bool ok = ::write(fd, hex.data(), hex.size()) == static_cast<ssize_t>(hex.size()) && ::fsync(fd) == 0;
+  const int err = errno;
+  ::close(fd);
+  if (!ok) {
+    ::unlink(path.c_str());
+    throw AuthError("key file " + path + ": cannot write: " + std::strerror(err));
   }
 }
 

@@ -13,6 +13,7 @@
 
 #include "heave/auth/auth.hpp"
 #include "heave/common/can_bus.hpp"
+#include "heave/common/exit_code.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/io/control_loop.hpp"
 #include "heave/rig/io/lcm_link.hpp"
@@ -28,7 +29,7 @@ struct Args {
   std::string config, bus = "unix:@heave", lcm_url = heave::rig::io::kDefaultLcmUrl, clock = "realtime";
   std::string key_file;      // HMAC key: only signed policies/commands pass (docs/hardening.md)
   std::string replay_state;  // the replay guard's state file (survives restarts)
-  bool wait_policy = false, raw = false, no_mlock = false;
+  bool wait_policy = false, raw = false, no_mlock = false, allow_unsigned = false;
   double jitter_soak_s = 0.0;
   double wait_policy_timeout_s = 10.0;
   int rt_priority = 0, cpu = -1;
@@ -70,10 +71,21 @@ int run(const Args& a) {
       std::cerr << "heave-rig: replay guard kept in " << a.replay_state << "\n";
     }
   } else {
+    // Secure by default (docs/hardening.md): without a key anyone on the LCM network drives the
+    // motor, so running unsigned must be asked for.
+    if (!a.allow_unsigned && !cfg.link.allow_unsigned) {
+      std::cerr << "heave-rig: refusing to start: no key configured. Set link.key_file in the config or pass "
+                   "--key-file FILE (heave keygen --out FILE writes one; the package makes /etc/heave/rig.key), or, to "
+                   "accept unsigned policies and commands from anyone on the LCM network on purpose, set "
+                   "link.allow_unsigned = true or pass --allow-unsigned (docs/hardening.md)\n";
+      return heave::exit_code::kUsage;
+    }
     if (!a.replay_state.empty())  // the package passes it always; without a key there is no guard
       std::cerr << "heave-rig: --replay-state ignored: no key, and the guard checks signed messages only\n";
-    std::cerr << "heave-rig: WARNING: NO KEY CONFIGURED: this rig ACCEPTS UNSIGNED POLICIES AND COMMANDS from "
-                 "anyone on the LCM network; set link.key_file or pass --key-file (docs/hardening.md)\n";
+    std::cerr << "heave-rig: WARNING: NO KEY CONFIGURED, UNSIGNED OPERATION ALLOWED ("
+              << (a.allow_unsigned ? "--allow-unsigned" : "link.allow_unsigned = true")
+              << "): this rig ACCEPTS UNSIGNED POLICIES AND COMMANDS from anyone on the LCM network; set "
+                 "link.key_file or pass --key-file (docs/hardening.md)\n";
   }
   std::unique_ptr<heave::can::Bus> bus = heave::can::open_bus(a.bus);
   RigCore core(cfg);
@@ -101,7 +113,18 @@ int run(const Args& a) {
   }
   std::cerr << "heave-rig: stopped after " << core.ticks() << " ticks, drive "
             << (core.drive_disabled() ? "disabled" : "ENABLED") << (safe ? "" : " (safe stop timed out)") << "\n";
-  return safe && core.drive_disabled() ? 0 : 3;
+  // One exit-code table for all three programs (heave/common/exit_code.hpp).
+  if (!safe) return heave::exit_code::kTimeout;
+  return core.drive_disabled() ? heave::exit_code::kSuccess : heave::exit_code::kFailure;
+}
+
+// --bus is checked when parsed, so a bad URI is a usage error naming the flag (exit 2).
+std::string check_bus_uri(const std::string& uri) {
+  const auto colon = uri.find(':');
+  const std::string scheme = colon == std::string::npos ? "" : uri.substr(0, colon);
+  const bool known = scheme == "unix" || scheme == "socketcan" || scheme == "inproc";
+  if (known && colon + 1 < uri.size()) return {};
+  return "'" + uri + "' is no bus URI (expected socketcan:IFNAME, unix:@NAME or inproc:NAME)";
 }
 
 }  // namespace
@@ -112,6 +135,7 @@ int main(int argc, char** argv) {
   app.add_option("--config", a.config, "rig TOML config (calibration, gains, limits); see firmware/config/rig.toml")
       ->check(CLI::ExistingFile);
   app.add_option("--bus", a.bus, "CAN bus: socketcan:IFNAME | unix:@NAME (heave-sim) | inproc:NAME")
+      ->check(CLI::Validator(check_bus_uri, "URI"))
       ->capture_default_str();
   app.add_option("--lcm-url", a.lcm_url, "LCM provider URL")->capture_default_str();
   app.add_option("--clock", a.clock, "realtime: 1 kHz wall clock; lockstep: tick as soon as the devices answer")
@@ -132,6 +156,9 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", a.key_file,
                  "hex HMAC-SHA256 key (mode 600): accept only policies/commands signed with it")
       ->check(CLI::ExistingFile);
+  app.add_flag("--allow-unsigned", a.allow_unsigned,
+               "run without a key, accepting UNSIGNED policies/commands from anyone on the LCM network "
+               "(else heave-rig refuses to start without --key-file or link.key_file)");
   app.add_option("--replay-state", a.replay_state,
                  "with a key: keep the replay guard in this file, so a message recorded before a restart is "
                  "refused after it (created if missing; /var/lib/heave-rig/replay-guard in the package)");

@@ -46,12 +46,12 @@ bus="unix:@heave-deploy-$$"
 "$HEAVE_SIM" --bus "$bus" >"$tmp/sim.log" 2>&1 &
 pids+=($!)
 url="udpm://239.255.76.67:7667?ttl=0"
-printf 'HEAVE_RIG_ARGS="--bus %s --lcm-url %s --no-mlock"\n' "$bus" "$url" >"$tmp/heave-rig.default"
+printf 'HEAVE_RIG_ARGS="--bus %s --lcm-url %s --no-mlock --key-file /etc/heave/rig.key"\n' "$bus" "$url" >"$tmp/heave-rig.default"
 
 deploy() {
   "$SOURCE_DIR/scripts/deploy.sh" --target root@127.0.0.1 -p 2222 -i "$tmp/id" \
     -o StrictHostKeyChecking=no -o UserKnownHostsFile=/dev/null -o LogLevel=ERROR \
-    --heave "$HEAVE" --lcm-url "$url" --status-timeout 15 "$@"
+    --heave "$HEAVE" --lcm-url "$url" --status-timeout 15 --host-key "$tmp/host.key" "$@"
 }
 installed() { chroot "$ROOT" dpkg-query -W -f='${Version}' heave-rig 2>/dev/null || true; }
 run_deploy() {  # run_deploy EXPECTED_RC WHAT ARGS...: runs deploy, checks its exit code, keeps output
@@ -71,6 +71,9 @@ check "nothing installed after the refusal" test -z "$(installed)"
 run_deploy 0 "--force deploys anyway" --package "$r1" --defaults "$tmp/heave-rig.default" --force
 check "installed $v1" test "$(installed)" = "$v1"
 check "confirmed by the rig's own HEAVE_STATUS, not the fixture's" grep -q "runs heave-rig " "$tmp/out"
+check "the rig's key was made at install and runs the link" grep -q "host link authenticated" "$ROOT/var/log/heave-rig.log"
+check "the host now holds the rig's key (mode 600)" test "$(stat -c %a "$tmp/host.key" 2>/dev/null)" = 600 -a \
+  "$(cat "$tmp/host.key" 2>/dev/null)" = "$(cat "$ROOT/etc/heave/rig.key")"
 kill "$fixture" 2>/dev/null || true; wait "$fixture" 2>/dev/null || true
 pid=$(cat "$ROOT/run/heave-rig.pid" 2>/dev/null || true)
 # The host has no heave-rig account: compare the process's uid with the root's.

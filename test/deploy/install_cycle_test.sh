@@ -25,6 +25,9 @@ check "heave-rig runs in the root: --version" bash -c "chroot '$ROOT' /usr/bin/h
 check "state dir /var/lib/heave-rig 750 heave-rig:heave-rig" test "$(mode /var/lib/heave-rig)" = "750 heave-rig:heave-rig"
 check "/etc/heave/rig.toml 640 root:heave-rig" test "$(mode /etc/heave/rig.toml)" = "640 root:heave-rig"
 check "/etc/default/heave-rig 640 root:heave-rig" test "$(mode /etc/default/heave-rig)" = "640 root:heave-rig"
+check "rig key made at install: /etc/heave/rig.key 600 heave-rig:heave-rig" test "$(mode /etc/heave/rig.key)" = "600 heave-rig:heave-rig"
+check "rig key is 32 bytes of hex" grep -Eqx '[0-9a-f]{64}' "$ROOT/etc/heave/rig.key"
+key_before=$(cat "$ROOT/etc/heave/rig.key")
 check "unit installed" test -f "$ROOT/lib/systemd/system/heave-rig.service"
 conff=$(in_root dpkg-query -W -f='${Conffiles}' heave-rig)
 check "dpkg knows /etc/heave/rig.toml as a conffile" grep -q "/etc/heave/rig.toml" <<<"$conff"
@@ -41,6 +44,7 @@ sed -i 's/can0/can1/' "$ROOT/etc/default/heave-rig"
 in_root dpkg -i /tmp/r2.deb </dev/null
 check "upgraded to $v2" test "$(status)" = "ii $v2"
 check "edited rig.toml kept on upgrade" grep -q "site edit" "$ROOT/etc/heave/rig.toml"
+check "rig key kept on upgrade" test "$(cat "$ROOT/etc/heave/rig.key")" = "$key_before"
 check "edited /etc/default/heave-rig kept on upgrade" grep -q "socketcan:can1" "$ROOT/etc/default/heave-rig"
 check "same uid after upgrade" test "$(in_root getent passwd heave-rig | cut -d: -f3)" = "$uid"
 
@@ -67,6 +71,7 @@ echo "-- purge"
 in_root dpkg -P heave-rig
 check "purged: dpkg no longer knows it" test -z "$(status)"
 check "conffiles gone on purge" test ! -e "$ROOT/etc/heave/rig.toml" -a ! -e "$ROOT/etc/default/heave-rig"
+check "rig key gone on purge" test ! -e "$ROOT/etc/heave/rig.key"
 check "/etc/heave gone on purge" test ! -e "$ROOT/etc/heave"
 check "state dir gone on purge" test ! -e "$ROOT/var/lib/heave-rig"
 check "user kept on purge (Debian practice, see postrm)" in_root getent passwd heave-rig

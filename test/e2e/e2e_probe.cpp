@@ -5,6 +5,9 @@
 //                 its reason in HEAVE_STATUS while the good policy keeps running.
 //   watch         listens to HEAVE_STATUS/HEAVE_TRIAL until the rig reaches a state with a fault code
 //                 and holds it (e.g. READY + HOST_WATCHDOG after the host died), printing what it saw.
+//   forge         another sender on the LCM network: once a trial names the host's run and seq, one
+//                 unsigned HEAVE_POLICY of that run with a seq far above (valid knots), then what the
+//                 rig made of it (docs/hardening.md, "A rig without a key").
 //   check-run     reads a run directory's events.lcmlog with LCM's own log reader and its CSVs:
 //                 policy seqs continuous, no trial lost or counted twice, reward improved.
 // Exit 0 when the check holds, 1 with the reason on stderr when not, 2 for bad usage.
@@ -219,6 +222,32 @@ int bad_policies(const std::string& url, double timeout_s) {
   return 0;
 }
 
+// Publishes one forged policy into the host's run and reports, from the statuses, whether the rig
+// took it (pending or running) or refused it (its rejection).
+int forge(const std::string& url, std::int64_t seq_offset, double timeout_s) {
+  Host host(url);
+  host.until([&] { return !host.trials().empty() && host.trials().back().policy_seq > 0; }, timeout_s,
+             "a trial of the host's run");
+  const trial_t t = host.trials().back();
+  const std::int64_t seq = t.policy_seq + seq_offset;
+  const heave::Waveform w = heave::Waveform::from_preset(heave::Preset::Sine, t.period_s, 0.03);
+  host.publish_policy(heave::make_policy(t.run_id, seq, w));
+  std::printf("forged: HEAVE_POLICY run %lld seq %lld (the host's trial named seq %lld)\n",
+              static_cast<long long>(t.run_id), static_cast<long long>(seq), static_cast<long long>(t.policy_seq));
+  bool taken = false, refused = false;
+  host.until(
+      [&] {
+        const status_t& s = host.status();
+        taken = s.pending_seq == seq || s.policy_seq == seq;
+        refused = s.rejection.find("seq " + std::to_string(seq)) != std::string::npos;
+        return taken || refused;
+      },
+      timeout_s, "the rig's answer to the forged policy");
+  std::printf("rig %s the forged policy%s%s\n", taken ? "TOOK" : "refused", refused ? ": " : "",
+              refused ? host.status().rejection.c_str() : "");
+  return 0;
+}
+
 struct WatchOptions {
   std::string url = "udpm://239.255.76.67:7667?ttl=0";
   std::string state;
@@ -410,6 +439,11 @@ int main(int argc, char** argv) {
   w->add_option("--hold", wo.hold_s, "seconds the state must hold")->capture_default_str();
   w->add_option("--max-z", wo.max_z_m, "and |z| at most this [m] (held at centre)");
   w->add_option("--timeout", wo.timeout_s, "[s]")->capture_default_str();
+  std::int64_t seq_offset = 1000000;
+  auto* f = app.add_subcommand("forge", "publish one unsigned policy into the host's run");
+  f->add_option("--lcm-url", url)->capture_default_str();
+  f->add_option("--seq-offset", seq_offset, "above the seq of the host's last trial")->capture_default_str();
+  f->add_option("--timeout", timeout_s, "[s]")->capture_default_str();
   CheckOptions co;
   auto* c = app.add_subcommand("check-run", "check a run directory's log and CSVs");
   c->add_option("run_dir", co.run_dir)->required()->check(CLI::ExistingDirectory);
@@ -423,6 +457,7 @@ int main(int argc, char** argv) {
   try {
     if (*bad) return bad_policies(url, timeout_s);
     if (*w) return watch(wo);
+    if (*f) return forge(url, seq_offset, timeout_s);
     return check_run(co);
   } catch (const Failure& e) {
     std::fprintf(stderr, "heave_e2e_probe: FAILED: %s\n", e.what());

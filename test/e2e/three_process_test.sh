@@ -10,18 +10,30 @@
 #               HOST_WATCHDOG; heave learn --resume carries on, no trial lost or doubled in the log
 #   kill_sim    kill -9 heave-sim: the rig faults with SENSOR_TIMEOUT, drive disabled
 #   bad_policy  malformed HEAVE_POLICY messages are rejected with a reason, the current policy runs on
+#               (the probe plays an unsigned host: the rig runs with --allow-unsigned, the opt-in)
+#   interrupt   SIGINT to heave learn while the rig centres (realtime clock) and while it runs: the rig
+#               is stopped, the run flushed with its checkpoint, exit 0, a last line that says so
+#   forged_unsigned  a rig without a key (--allow-unsigned) takes one forged HEAVE_POLICY far above the
+#               host's seq: heave learn notices within 2 s, stops the rig, exits 1 naming it and signing
+#   forged_signed    the same forgery against a signed rig: refused, the run carries on to its budget
+#   disk_full   the run directory's file system fills mid-run: heave learn stops the rig at once (not
+#               its host watchdog), exits 1 naming the write; the log resumes to the budget
+# Every case but bad_policy and forged_unsigned runs signed: heave keygen makes the key for both sides.
 # Exit 0 pass, 1 fail, 77 skip (no network namespace here).
 set -euo pipefail
 
 if [[ $# -ne 7 ]]; then
-  echo "usage: $0 learn|resume|kill_sim|bad_policy HEAVE_SIM HEAVE_RIG HEAVE WORK_DIR PROBE SOURCE_DIR" >&2
+  echo "usage: $0 learn|resume|kill_sim|bad_policy|interrupt|forged_unsigned|forged_signed|disk_full HEAVE_SIM HEAVE_RIG HEAVE WORK_DIR PROBE SOURCE_DIR" >&2
   exit 2
 fi
 CASE=$1 SIM=$2 RIG=$3 HEAVE=$4 WORK=$5 PROBE=$6 SRC=$7
 
 if [[ -z ${HEAVE_E2E_NETNS:-} ]]; then
-  # Root may create a network namespace directly; anyone else needs a user namespace too.
-  for ns in "-n" "-rn"; do
+  # Root may create a network namespace directly; anyone else needs a user namespace too. disk_full
+  # also mounts a small tmpfs, in a mount namespace of its own.
+  m=""
+  [[ $CASE == disk_full ]] && m="m"
+  for ns in "-n$m" "-rn$m"; do
     if unshare $ns true 2>/dev/null; then
       HEAVE_E2E_NETNS=1 exec unshare $ns "$0" "$@"
     fi
@@ -93,10 +105,20 @@ rig_config() {
   grep -q "^host_watchdog_s = ${1} " rig.toml || fail "could not set host_watchdog_s in rig.toml"
 }
 
+# The link's key for both sides (docs/hardening.md), made by heave keygen as a user would.
+KEY=$WORK/keys/rig.key
+make_key() {
+  [[ -f $KEY ]] || "$HEAVE" keygen --out "$KEY" > keygen.log 2>&1 || fail "heave keygen: $(cat keygen.log)"
+}
+
+# start_rig [--unsigned] [--clock C] ARGS...: signed with $KEY unless --unsigned (the opt-in).
 start_rig() {
-  "$RIG" --config rig.toml --bus "$BUS" --lcm-url "$URL" --clock lockstep "$@" --no-mlock > rig.log 2>&1 &
+  local auth=(--key-file "$KEY") clock=lockstep
+  if [[ ${1:-} == --unsigned ]]; then auth=(--allow-unsigned); shift; else make_key; fi
+  if [[ ${1:-} == --clock ]]; then clock=$2; shift 2; fi
+  "$RIG" --config rig.toml --bus "$BUS" --lcm-url "$URL" --clock "$clock" "${auth[@]}" "$@" --no-mlock > rig.log 2>&1 &
   PIDS[rig]=$!
-  wait_for "grep -qs 'clock lockstep' rig.log" 10 || fail "heave-rig did not start"
+  wait_for "grep -qs 'clock $clock' rig.log" 10 || fail "heave-rig did not start: $(tail -3 rig.log)"
 }
 
 # The shipped learn.toml, started from the smoothed square (half the rigid wing's optimum): on the
@@ -107,9 +129,14 @@ learn_config() {
   grep -q '^start = "square"' learn.toml || fail "could not set start = square in learn.toml"
 }
 
+# start_learn FLAPS [--unsigned] [--out DIR]
 start_learn() {
+  local flaps=$1 auth=(--key-file "$KEY") out=run
+  shift
+  if [[ ${1:-} == --unsigned ]]; then auth=(); shift; else make_key; fi
+  if [[ ${1:-} == --out ]]; then out=$2; shift 2; fi
   [[ -f learn.toml ]] || learn_config
-  "$HEAVE" learn --config learn.toml --lcm-url "$URL" --out run --flaps "$1" > learn.log 2>&1 &
+  "$HEAVE" learn --config learn.toml --lcm-url "$URL" --out "$out" --flaps "$flaps" "${auth[@]}" > learn.log 2>&1 &
   PIDS[learn]=$!
 }
 
@@ -172,7 +199,7 @@ case_resume() {
   grep -q "READY.*fault 16 'HOST_WATCHDOG" watch.log || fail "the rig did not hold at the centre with HOST_WATCHDOG"
   grep -q "flags 2 " watch.log && note "the rig repeated the last policy (POLICY_LATE) until the watchdog fired"
   note "rig: $(grep '^held' watch.log)"
-  "$HEAVE" learn --resume run --lcm-url "$URL" > resume.log 2>&1 &
+  "$HEAVE" learn --resume run --lcm-url "$URL" --key-file "$KEY" > resume.log 2>&1 &
   PIDS[learn]=$!
   wait_exit learn 280
   ((EXIT_CODE == 0)) || fail "heave learn --resume exited $EXIT_CODE"
@@ -214,17 +241,25 @@ case_kill_sim() {
 case_bad_policy() {
   rig_config 5.0
   start_sim
-  start_rig  # free-running lockstep: with no new policy the rig repeats the current one
+  start_rig --unsigned  # free-running lockstep: with no new policy the rig repeats the current one
   "$PROBE" bad-policies --lcm-url "$URL" --timeout 30 > probe.log 2>&1 || fail "bad-policies"
   cat probe.log
   shutdown_rig_and_sim
 }
+
+# shellcheck source=three_process_link_cases.sh
+source "$SRC/three_process_link_cases.sh"
 
 case $CASE in
   learn) case_learn ;;
   resume) case_resume ;;
   kill_sim) case_kill_sim ;;
   bad_policy) case_bad_policy ;;
-  *) echo "unknown case '$CASE' (expected learn, resume, kill_sim or bad_policy)" >&2; exit 2 ;;
+  interrupt) case_interrupt ;;
+  forged_unsigned) case_forged_unsigned ;;
+  forged_signed) case_forged_signed ;;
+  disk_full) case_disk_full ;;
+  *) echo "unknown case '$CASE' (expected learn, resume, kill_sim, bad_policy, interrupt, forged_unsigned," \
+          "forged_signed or disk_full)" >&2; exit 2 ;;
 esac
 note "PASS"

@@ -62,6 +62,18 @@ TEST(RigKeyConfig, ANonStringKeyFileIsNamed) {
   }
 }
 
+TEST(RigKeyConfig, UnsignedOperationIsOffUnlessTheLinkSectionSaysSo) {
+  EXPECT_FALSE(heave::rig::parse_config("[link]\n").link.allow_unsigned);
+  EXPECT_FALSE(heave::rig::load_config(HEAVE_RIG_CONFIG_FILE).link.allow_unsigned) << "the shipped config";
+  EXPECT_TRUE(heave::rig::parse_config("[link]\nallow_unsigned = true\n").link.allow_unsigned);
+  try {
+    heave::rig::parse_config("[link]\nallow_unsigned = \"yes\"\n", "rig.toml");
+    ADD_FAILURE() << "a string accepted as a boolean";
+  } catch (const heave::rig::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("link.allow_unsigned"), std::string::npos) << e.what();
+  }
+}
+
 TEST(HeaveRigKey, AKeyOthersMayReadStopsTheRigBeforeAnythingOpens) {
   const fs::path d = fresh_dir("key_cli_readable");
   write_key(d, 0644);
@@ -104,19 +116,44 @@ TEST(HeaveRigKey, ADamagedReplayStateFileStopsTheRigBeforeTheBusOpens) {
   EXPECT_NE(out.find("delete it"), std::string::npos) << out;
   EXPECT_EQ(out.find("open_bus("), std::string::npos) << "stopped before opening the bus\n" << out;
   // Without a key the flag has nothing to guard: a note, and the rig carries on to the bus.
-  const std::string no_key = run(std::string(HEAVE_RIG_EXE) + " --replay-state " + (d / "guard").string() +
-                                     " --bus socketcan:heavekey2 --lcm-url memq://",
+  const std::string no_key = run(std::string(HEAVE_RIG_EXE) + " --allow-unsigned --replay-state " +
+                                     (d / "guard").string() + " --bus socketcan:heavekey2 --lcm-url memq://",
                                  code);
   EXPECT_EQ(code, 1) << no_key;
   EXPECT_NE(no_key.find("--replay-state ignored: no key"), std::string::npos) << no_key;
 }
 
-TEST(HeaveRigKey, WithoutAKeyTheRigSaysLoudlyThatItAcceptsUnsignedCommands) {
+// Secure by default (docs/hardening.md): no key and no opt-in is a refusal before the bus opens.
+TEST(HeaveRigKey, WithoutAKeyTheRigRefusesToStartUnlessUnsignedIsAllowed) {
   int code = -1;
   const std::string out = run(std::string(HEAVE_RIG_EXE) + " --bus socketcan:heavekey1 --lcm-url memq://", code);
-  EXPECT_EQ(code, 1) << out;
-  EXPECT_NE(out.find("WARNING: NO KEY CONFIGURED"), std::string::npos) << out;
-  EXPECT_NE(out.find("ACCEPTS UNSIGNED POLICIES AND COMMANDS"), std::string::npos) << out;
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_NE(out.find("refusing to start: no key configured"), std::string::npos) << out;
+  for (const char* fix :
+       {"link.key_file", "--key-file", "heave keygen", "link.allow_unsigned = true", "--allow-unsigned"})
+    EXPECT_NE(out.find(fix), std::string::npos) << "the refusal names the way out '" << fix << "'\n" << out;
+  EXPECT_EQ(out.find("socketcan:heavekey1"), std::string::npos) << "stopped before opening the bus\n" << out;
+  // An empty key_file in the config is no key either.
+  const fs::path d = fresh_dir("key_unsigned");
+  std::ofstream(d / "rig.toml") << "[link]\nkey_file = \"\"\n";
+  run(std::string(HEAVE_RIG_EXE) + " --config " + (d / "rig.toml").string() +
+          " --bus socketcan:heavekey4 --lcm-url memq://",
+      code);
+  EXPECT_EQ(code, 2);
+}
+
+TEST(HeaveRigKey, UnsignedOnPurposeRunsAndSaysLoudlyThatItAcceptsUnsignedCommands) {
+  const fs::path d = fresh_dir("key_optin");
+  std::ofstream(d / "rig.toml") << "[link]\nallow_unsigned = true\n";
+  for (const std::string& how : {std::string(" --allow-unsigned"), " --config " + (d / "rig.toml").string()}) {
+    int code = -1;
+    const std::string out =
+        run(std::string(HEAVE_RIG_EXE) + how + " --bus socketcan:heavekey1 --lcm-url memq://", code);
+    EXPECT_EQ(code, 1) << "past the key check, on to the bus (no AF_CAN here)\n" << out;
+    EXPECT_NE(out.find("socketcan:heavekey1"), std::string::npos) << out;
+    EXPECT_NE(out.find("WARNING: NO KEY CONFIGURED"), std::string::npos) << out;
+    EXPECT_NE(out.find("ACCEPTS UNSIGNED POLICIES AND COMMANDS"), std::string::npos) << out;
+  }
 }
 
 #ifdef HEAVE_EXE

@@ -44,7 +44,7 @@ TEST(HeaveRigCli, BadConfigStopsBeforeAnythingMovesNamingKeyAndRange) {
 
 TEST(HeaveRigCli, SocketCanWithoutKernelSupportIsExplained) {
   int code = -1;
-  const std::string out = run("--bus socketcan:heavecli0 --lcm-url memq://", code);
+  const std::string out = run("--allow-unsigned --bus socketcan:heavecli0 --lcm-url memq://", code);
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("socketcan:heavecli0"), std::string::npos) << out;
 }

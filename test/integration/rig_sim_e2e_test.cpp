@@ -161,7 +161,7 @@ TEST(RigSimProcesses, CentreRunAPolicyAndStopSafelyOnSigterm) {
   Host host;
   ASSERT_TRUE(host.lcm.good());
   Child rig = spawn({HEAVE_RIG_EXE, "--config", HEAVE_RIG_CONFIG_FILE, "--bus", bus, "--lcm-url", kLcmUrl, "--clock",
-                     "lockstep", "--wait-policy", "--no-mlock"},
+                     "lockstep", "--wait-policy", "--no-mlock", "--allow-unsigned"},
                     tmp + "heave_rig_e2e.log");
   ASSERT_GT(rig.pid, 0);
 

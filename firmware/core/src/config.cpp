@@ -81,6 +81,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   lnk.real("heartbeat_period_s", c.link.heartbeat_period_s, 0.001, 10.0);
   lnk.boolean("raw_samples", c.link.raw_samples);
   lnk.path("key_file", c.link.key_file);
+  lnk.boolean("allow_unsigned", c.link.allow_unsigned);
   lnk.reject_unknown();
 
   TomlSection lim(root, "limits", src);

@@ -5,7 +5,9 @@
 // provider (no network): statuses and trials reach the session, and a malformed one is counted.
 #include "heave/session/lcm_session.hpp"
 
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -14,6 +16,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -232,6 +235,78 @@ TEST(RunOverLcm, AnInterruptStopsCleanlyAndSilenceFailsWithTheReason) {
   r = run_over_lcm("memq://", quiet.link, via(fwd, quiet), go_on);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.outcome.find("no HEAVE_STATUS"), std::string::npos) << r.outcome;
+}
+
+// The rig's half of a run that another sender takes over (docs/hardening.md, "A rig without a key"):
+// after seq 1 runs, a forged seq 1000001 is pending and runs; the rig stops when told.
+void write_takeover_log(const fs::path& path) {
+  lcm::LogFile log(path.string(), "w");
+  ASSERT_TRUE(log.good());
+  using S = heave::status_t;
+  std::int64_t t = 1000;
+  const LinkConfig ch;
+  log_event(log, ch.status_channel, status(S::READY, -1, -1), t += 10);  // centred: seq 1 goes out
+  log_event(log, ch.status_channel, status(S::READY, -1, 1), t += 10);   // loaded: START
+  log_event(log, ch.status_channel, status(S::RUNNING, 1, -1), t += 10);
+  log_event(log, ch.status_channel, status(S::RUNNING, 1, 1000001), t += 10);  // the forged policy
+  for (std::int64_t seq : {1000001, 1000001, 1000001}) {
+    heave::trial_t tr{};
+    tr.run_id = 77, tr.policy_seq = seq, tr.period_s = 1.0, tr.reward = 1.0, tr.num_samples = 1000;
+    log_event(log, ch.trial_channel, tr, t += 10);
+  }
+  log_event(log, ch.status_channel, status(S::READY, 1000001, -1), t += 10);  // the STOP taken
+}
+
+TEST(RunOverLcm, APolicyThisHostNeverSentStopsTheRunAndSaysSigningPreventsIt) {
+  const fs::path d = fresh_dir("takeover");
+  write_takeover_log(d / "rig.lcmlog");
+  Forward fwd;
+  const std::atomic<bool> interrupted{false};
+  const LcmRunResult r = run_over_lcm("file://" + (d / "rig.lcmlog").string() + "?speed=0", LinkConfig{},
+                                      via(fwd, lcm_config(100)), interrupted);
+  EXPECT_FALSE(r.ok) << "a run another sender drove is a failure, not a finished run";
+  EXPECT_NE(r.outcome.find("policy seq 1000001 of run 77, which this host never sent"), std::string::npos) << r.outcome;
+  EXPECT_NE(r.outcome.find("Signing prevents this"), std::string::npos) << r.outcome;
+  using C = heave::command_t;
+  ASSERT_FALSE(fwd.commands.empty());
+  EXPECT_EQ(fwd.commands.back(), std::int8_t{C::STOP}) << "the rig is stopped, not left to the forger";
+  EXPECT_EQ(fwd.policy_seqs.size(), 2u) << "seq 1 and the one streamed ahead; nothing after the alarm";
+  fs::remove_all(d);
+}
+
+extern "C" void on_test_alarm(int /*sig*/) {}
+
+// A signal landing in LCM's wait (select() fails with EINTR) is the interrupt arriving, not a
+// failure of the link: the run still ends with the interrupt's clean stop.
+TEST(RunOverLcm, ASignalInsideLcmsWaitIsNotALinkFailure) {
+  struct sigaction sa {};
+  sa.sa_handler = on_test_alarm;  // no SA_RESTART: select() returns EINTR
+  struct sigaction old {};
+  ASSERT_EQ(::sigaction(SIGALRM, &sa, &old), 0);
+  Forward fwd;
+  std::atomic<bool> interrupted{false};
+  LearnConfig c = lcm_config(10);
+  c.link.rig_timeout_s = 30.0;
+  const auto make = [&](RigPort& port) {
+    fwd.to = &port;
+    return std::make_unique<Session>(c, nullptr, fwd, nullptr);
+  };
+  // The flag is set just before the signal, as heave learn's handler does; several signals in a row.
+  itimerval every_50ms{{0, 50000}, {0, 50000}};
+  ASSERT_EQ(::setitimer(ITIMER_REAL, &every_50ms, nullptr), 0);
+  std::thread raise_later([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(175));
+    interrupted.store(true);
+  });
+  LcmRunResult r;
+  EXPECT_NO_THROW(r = run_over_lcm("memq://", c.link, make, interrupted));
+  raise_later.join();
+  itimerval off{};
+  ::setitimer(ITIMER_REAL, &off, nullptr);
+  ::sigaction(SIGALRM, &old, nullptr);
+  EXPECT_TRUE(r.ok) << r.outcome;
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_NE(r.outcome.find("interrupted"), std::string::npos) << r.outcome;
 }
 
 TEST(RunOverLcm, ABadUrlOrKeyFileIsAClearErrorBeforeTheSessionExists) {

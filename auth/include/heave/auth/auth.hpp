@@ -53,6 +53,12 @@ Key parse_key_hex(const std::string& text);
 // Reads a key file: must be a regular file, not readable/writable by group or others (mode & 077 == 0).
 Key load_key_file(const std::string& path);
 
+// A fresh key of `bytes` random bytes (libsodium's randombytes_buf; 32 recommended).
+Key generate_key(std::size_t bytes = 32);
+// Writes key as hex and a newline to a new file of mode 600 (O_EXCL: never over an existing file,
+// whose name the AuthError gives) and fsyncs it. `heave keygen`, docs/hardening.md.
+void write_key_file(const std::string& path, const Key& key);
+
 Tag hmac_sha256(const Key& key, const std::uint8_t* data, std::size_t size) noexcept;
 // Constant-time check of `tag` (any length; only kTagBytes can match) against the HMAC of data.
 bool verify_hmac(const Key& key, const std::uint8_t* data, std::size_t size, const std::uint8_t* tag,

@@ -77,8 +77,10 @@ struct LinkConfig {
   double heartbeat_period_s = 0.1;  // the rig's own CAN heartbeat period [s]
   bool raw_samples = true;          // queue one raw_sample_t per tick for HEAVE_RAW [-]
   // HMAC-SHA256 key (hex, mode 600): when set only signed, fresh policies/commands pass
-  // (docs/hardening.md). Relative to the config file's directory. "" = unsigned accepted.
+  // (docs/hardening.md). Relative to the config file's directory. "" = no key: heave-rig then
+  // refuses to start unless allow_unsigned says unsigned operation is meant (secure by default).
   std::string key_file;
+  bool allow_unsigned = false;  // run without a key, accepting unsigned messages from anyone [-]
   bool operator==(const LinkConfig&) const = default;
 };
 
