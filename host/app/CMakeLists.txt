@@ -7,7 +7,9 @@ add_executable(heave
   cmd_demo.cpp
   cmd_deploy.cpp
   cmd_evaluate.cpp
+  cmd_keygen.cpp
   cmd_learn.cpp
+  cmd_monitor.cpp
   cmd_plot.cpp
   cmd_reshape.cpp
   cmd_simulate.cpp
@@ -15,7 +17,7 @@ add_executable(heave
   cmd_waveform.cpp
 )
 target_compile_definitions(heave PRIVATE HEAVE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(heave PRIVATE heave_bench heave_simrig heave_session heave_learning heave_sim heave_rig_core
+target_link_libraries(heave PRIVATE heave_bench heave_simrig heave_monitor heave_session heave_learning heave_sim heave_rig_core
                       heave_auth heave_common heave_lcmtypes lcm::lcm CLI11::CLI11 heave_warnings)
 # Where the README, scripts/demo.sh and the docs say it is: <build>/host/heave.
 set_target_properties(heave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/host)

@@ -80,7 +80,8 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   cfg.learner.baseline = o.baseline;
   cfg.learner.sigma = o.sigma;
   cfg.stop.max_flaps = o.flaps;
-  cfg.link.lcm_url = "none (in-process demo)";
+  // link.* stay the defaults although the demo uses no LCM: its config.toml is a config `heave learn
+  // --config` runs as it is, on a rig (the in-process rig is noted in session.log).
   const std::string out = o.out.empty() ? default_out(o, wing) : o.out;
   std::unique_ptr<session::RunDirectory> dir;
   try {
@@ -89,6 +90,9 @@ void run_demo(const DemoOptions& o, int& exit_code) {
     throw UsageError(e.what());
   }
   dir->set_durable(false);
+  // heave plot reads the wing from this note, so runs of different wings are never averaged.
+  dir->note("plant: wing " + wing_name + (o.plant.empty() ? ", shipped plant" : ", plant file " + o.plant) +
+            "; heave demo: the rig is in-process, no LCM");
   std::FILE* info = o.json ? stderr : stdout;
   std::fprintf(info,
                "heave demo: %s wing (plant %s) from a %s, %d flaps, seed %llu -> %s\n"
@@ -118,12 +122,18 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   std::string plot_error;
   if (!o.no_plot) {
     try {
-      pngs = session::plot_runs({dir->path()}, dir->path());
+      // Reference lines: the start's and the triangle's noise-free rewards, and the final mean's.
+      session::PlotOptions po;
+      po.references = {{o.start + " (start), noise-free", r0},
+                       {"final mean, noise-free", rf},
+                       {"triangle, noise-free", bench::noise_free_reward(plant, tri)}};
+      pngs = session::plot_runs({dir->path()}, dir->path(), po);
     } catch (const session::PlotError& e) {
       plot_error = e.what();
     }
   }
   const bool ok = in_time && s.phase() == session::Session::Phase::Done;
+  if (ok) dir->mark_finished({s.outcome(), s.progress().flaps});  // as heave learn's (docs/design.md §6.3)
   if (o.json) {
     std::printf(
         "{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"seed\": %llu, "
@@ -168,7 +178,7 @@ void add_demo_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--plant", o->plant, "plant file: every physical parameter of the plant (docs/sim.md §5)");
   cmd->add_option("--start", o->start, "start waveform: sine | square | triangle")->capture_default_str();
   cmd->add_option("--flaps", o->flaps, "flap budget (one flap per trial)")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of the learner and the plant")->capture_default_str();
+  add_seed_option(cmd, o->seed, "seed of the learner and the plant");
   cmd->add_option("--out", o->out, "run directory to write (default runs/demo-WING-START-seedS-TIME)");
   cmd->add_option("--noise", o->noise, "plant noise level: 0 = none, 1 = default")->capture_default_str();
   cmd->add_option("--baseline", o->baseline,

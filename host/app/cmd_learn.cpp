@@ -7,6 +7,7 @@
 
 #include "heave/auth/auth.hpp"
 #include "heave/common/clock.hpp"
+#include "heave/monitor/monitor.hpp"
 #include "heave/session/lcm_session.hpp"
 #include "heave/session/progress.hpp"
 #include "heave/session/run_directory.hpp"
@@ -27,6 +28,8 @@ struct LearnOptions {
   std::string key_file;
   int flaps = 0;
   bool quiet = false;
+  std::string monitor;  // --monitor [ADDR]: heave monitor in-process (docs/monitor.md)
+  bool monitor_allow_remote = false;
 };
 
 // Loads the signing key once to find a missing, unreadable or group/other-readable file early.
@@ -37,6 +40,31 @@ void check_key_file(const std::string& path) {
   } catch (const heave::auth::AuthError& e) {
     throw UsageError(std::string("link.key_file / --key-file: ") + e.what());
   }
+}
+
+// --resume DIR [--flaps N]: false when the run is finished and N does not extend it (printed why).
+// A run that never started resumes as a fresh start; --flaps N sets the budget to N flaps.
+bool plan_resume(heave::session::RunDirectory& dir, int flaps) {
+  const std::string name = dir.path().string();
+  if (!dir.read_checkpoint()) {
+    std::printf("heave learn: %s never sent a policy (no checkpoint.toml): starting it afresh with its config.toml\n",
+                name.c_str());
+    if (flaps > 0) dir.extend_budget(flaps);
+    return true;
+  }
+  const std::int64_t done = dir.checkpoint_flaps();
+  if (const auto end = dir.finished(); end && flaps <= end->flaps) {
+    std::printf(
+        "heave learn: %s is finished (%s after %lld flaps): nothing to resume; --flaps N with N > %lld "
+        "extends its budget to N flaps\n",
+        name.c_str(), end->outcome.c_str(), static_cast<long long>(end->flaps), static_cast<long long>(end->flaps));
+    return false;
+  }
+  if (flaps > 0 && flaps <= done)
+    throw UsageError("--flaps " + std::to_string(flaps) + ": " + name + " has run " + std::to_string(done) +
+                     " flaps already (expected a budget above " + std::to_string(done) + ")");
+  if (flaps > 0) dir.extend_budget(flaps);
+  return true;
 }
 
 void run_learn(const LearnOptions& o, int& exit_code) {
@@ -61,6 +89,7 @@ void run_learn(const LearnOptions& o, int& exit_code) {
       dir = RunDirectory::create(o.out_dir, cfg);
     } else {
       dir = RunDirectory::open_existing(o.resume_dir);
+      if (!plan_resume(*dir, o.flaps)) return;  // finished: said so, the rig stays still
     }
   } catch (const ConfigError& e) {
     throw UsageError(e.what());
@@ -72,9 +101,22 @@ void run_learn(const LearnOptions& o, int& exit_code) {
   check_key_file(cfg.link.key_file);
   const std::string url = o.lcm_url.empty() ? cfg.link.lcm_url : o.lcm_url;
   ProgressPrinter printer(stderr, is_terminal(stderr), 50, o.quiet);
+  std::unique_ptr<heave::monitor::Monitor> monitor;
+  if (!o.monitor.empty()) {
+    auto mo = heave::monitor::live_options(url, cfg);
+    mo.listen = o.monitor;
+    mo.allow_remote = o.monitor_allow_remote;
+    try {
+      monitor = std::make_unique<heave::monitor::Monitor>(std::move(mo));
+    } catch (const heave::monitor::MonitorError& e) {
+      throw UsageError(std::string("--monitor: ") + e.what());
+    }
+    std::printf("heave learn: monitor on %s\n", monitor->url().c_str());
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const bool resuming = !o.resume_dir.empty();
+  // A run that never sent a policy has no checkpoint: its resume is a fresh start (docs/design.md §6.3).
+  const bool resuming = !o.resume_dir.empty() && dir->read_checkpoint().has_value();
   std::printf("heave learn: run %s, LCM %s%s\n", dir->path().c_str(), url.c_str(), resuming ? " (resume)" : "");
   std::fflush(stdout);
   const auto result = run_over_lcm(
@@ -88,7 +130,13 @@ void run_learn(const LearnOptions& o, int& exit_code) {
   std::printf("heave learn: %s: %s\n", result.ok ? "finished" : "FAILED", result.outcome.c_str());
   if (result.malformed_messages > 0)
     std::printf("heave learn: %ld malformed messages ignored\n", result.malformed_messages);
-  exit_code = result.ok ? 0 : 1;
+  // Ended by its budget or convergence: a later --resume says so instead of moving the rig.
+  if (result.ok && !g_interrupted.load()) dir->mark_finished({result.outcome, dir->checkpoint_flaps()});
+  // The README's table: a start policy the rig refuses is exit 3, as in heave waveform / simulate.
+  const bool rejected = result.outcome.rfind("the rig rejected the start policy", 0) == 0;
+  exit_code = result.ok  ? heave::exit_code::kSuccess
+              : rejected ? heave::exit_code::kPolicyInvalid
+                         : heave::exit_code::kFailure;
 }
 
 }  // namespace
@@ -104,6 +152,11 @@ void add_learn_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--key-file", opt->key_file,
                   "HMAC-SHA256 key (hex, mode 600) to sign policies/commands with (the rig's link.key_file)");
   cmd->add_flag("--quiet", opt->quiet, "no progress lines");
+  cmd->add_option("--monitor", opt->monitor, "serve heave monitor's page in-process on ADDR (default 127.0.0.1:8080)")
+      ->expected(0, 1)
+      ->default_str(heave::monitor::kDefaultListen);
+  cmd->add_flag("--monitor-allow-remote", opt->monitor_allow_remote,
+                "let --monitor bind a non-loopback address (the page has no authentication)");
   cmd->callback([opt, &exit_code] { run_learn(*opt, exit_code); });
 }
 

@@ -59,7 +59,8 @@ void check(const SimulateOptions& o, const Waveform& w) {
   if (o.flaps < 1) throw UsageError("--flaps: must be >= 1");
   if (o.warmup_flaps < 0) throw UsageError("--warmup: must be >= 0");
   if (!(o.noise >= 0.0)) throw UsageError("--noise: must be >= 0 (0 = noise-free, 1 = default)");
-  if (!w.well_formed()) throw UsageError("the waveform is invalid: its shape is all zero or not finite");
+  // As heave waveform: a shape the rig would refuse is exit 3, not a usage error.
+  if (!w.well_formed()) throw PolicyInvalid("the waveform is invalid: its shape is all zero or not finite");
   // The prescribed plant does not enforce the rig's speed/acceleration limits; say when they are broken.
   for (const auto& v : w.validate(WaveformLimits{}))
     std::fprintf(stderr, "heave simulate: warning: %s\n", v.message.c_str());
@@ -92,8 +93,17 @@ void run(const SimulateOptions& o) {
   if (o.prescribed) {
     records = sim::run_prescribed(config, w, {o.flaps, o.warmup_flaps, o.kick_radps});
   } else {  // closed loop through the firmware core (heave/simrig/closed_loop.hpp)
-    const rig::RigConfig rig_cfg = o.rig_config.empty() ? rig::RigConfig{} : rig::load_config(o.rig_config);
-    records = simrig::run_closed_loop(config, rig_cfg, w, o.flaps, o.warmup_flaps, o.kick_radps);
+    rig::RigConfig rig_cfg;
+    try {
+      if (!o.rig_config.empty()) rig_cfg = rig::load_config(o.rig_config);
+    } catch (const ConfigError& e) {
+      throw UsageError(std::string("--rig-config: ") + e.what());
+    }
+    try {
+      records = simrig::run_closed_loop(config, rig_cfg, w, o.flaps, o.warmup_flaps, o.kick_radps);
+    } catch (const simrig::PolicyRejected& e) {
+      throw PolicyInvalid(e.what());
+    }
   }
   if (!o.json)
     std::printf("%6s %12s %12s %12s %14s %10s %5s\n", "flap", "reward", "distance_m", "work_J", "mean_speed_mps",
@@ -117,13 +127,16 @@ void add_simulate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--amplitude", o->amplitude_m, "peak |z| [m]")->capture_default_str();
   cmd->add_option("--flaps", o->flaps, "flaps to record")->capture_default_str();
   cmd->add_option("--warmup", o->warmup_flaps, "flaps run first and not recorded")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of every random draw")->capture_default_str();
+  add_seed_option(cmd, o->seed, "seed of every random draw");
   cmd->add_option("--noise", o->noise, "noise level: 0 = none, 1 = default")->capture_default_str();
   cmd->add_option("--kick", o->kick_radps, "wing spin given at t = 0 [rad/s]")->capture_default_str();
   cmd->add_flag("--prescribed", o->prescribed, "impose z, z-dot, z-ddot exactly (no controller)");
   cmd->add_flag("--json", o->json, "one JSON object per flap per line");
   cmd->add_option("--rig-config", o->rig_config, "closed loop: heave-rig TOML config (firmware/config/rig.toml)")
       ->check(CLI::ExistingFile);
+  cmd->footer(
+      "flags: a sum of trial_t's (docs/design.md §3.3): 1 POLICY_CHANGED, 2 POLICY_LATE, 4 SATURATED, 8 NO_ENERGY,\n"
+      "16 LOST_SAMPLES, 32 TRANSIENT. Exit 3: the rig (or the host's check) refuses the waveform.");
   cmd->callback([o, &exit_code] {
     run(*o);
     exit_code = 0;

@@ -165,7 +165,7 @@ void add_snr_command(CLI::App& app, int& exit_code) {
   mc->add_option("--diag", mo->diag, "bowl curvatures a_1,..,a_N (default all 1)");
   mc->add_option("--noise", mo->noise, "sd of additive noise on each cost evaluation")->capture_default_str();
   mc->add_option("--samples", mo->samples, "Monte Carlo samples")->capture_default_str();
-  mc->add_option("--seed", mo->seed, "random seed")->capture_default_str();
+  add_seed_option(mc, mo->seed, "random seed");
   mc->add_flag("--json", mo->json, "machine-readable output");
   mc->callback([mo, &exit_code] {
     run_mc(*mo);

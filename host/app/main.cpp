@@ -11,9 +11,11 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   heave::cli::add_waveform_command(app, exit_code);
   heave::cli::add_learn_command(app, exit_code);
+  heave::cli::add_monitor_command(app, exit_code);
   heave::cli::add_demo_command(app, exit_code);
   heave::cli::add_plot_command(app, exit_code);
   heave::cli::add_rig_status_command(app, exit_code);
+  heave::cli::add_keygen_command(app, exit_code);
   heave::cli::add_simulate_command(app, exit_code);
   heave::cli::add_snr_command(app, exit_code);
   heave::cli::add_reshape_command(app, exit_code);
@@ -22,13 +24,23 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // --help/--version print and succeed; every usage error is exit 2
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help/--version print and succeed
+    // A misspelt command or flag: name that word, not what CLI11 missed because of it.
+    if (const auto why = heave::cli::explain_unknown_word(app, argc, argv)) {
+      std::cerr << "heave: " << *why << "\n";
+      return heave::exit_code::kUsage;
+    }
+    app.exit(e);
+    return heave::exit_code::kUsage;  // every usage error is exit 2
   } catch (const heave::cli::UsageError& e) {
     std::cerr << "heave: " << e.what() << "\n";
-    return 2;
+    return heave::exit_code::kUsage;
+  } catch (const heave::cli::PolicyInvalid& e) {
+    std::cerr << "heave: " << e.what() << "\n";
+    return heave::exit_code::kPolicyInvalid;
   } catch (const std::exception& e) {
     std::cerr << "heave: " << e.what() << "\n";
-    return 1;
+    return heave::exit_code::kFailure;
   }
   return exit_code;
 }

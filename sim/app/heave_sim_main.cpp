@@ -13,9 +13,11 @@
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_bus_hub.hpp"
 #include "heave/common/error.hpp"
+#include "heave/common/exit_code.hpp"
 #include "heave/sim/device_emulator.hpp"
 #include "heave/sim/plant.hpp"
 #include "heave/sim/plant_file.hpp"
+#include "heave/version.hpp"  // HEAVE_VERSION_FULL (cmake/Version.cmake)
 
 namespace {
 
@@ -47,6 +49,22 @@ struct HandKick {
     last_fast_s = t.t_s;
   }
 };
+
+// --bus is checked when parsed, so a bad URI is a usage error naming the flag (exit 2).
+std::string check_bus_uri(const std::string& uri) {
+  const auto colon = uri.find(':');
+  const std::string scheme = colon == std::string::npos ? "" : uri.substr(0, colon);
+  const bool known = scheme == "unix" || scheme == "socketcan" || scheme == "inproc";
+  if (known && colon + 1 < uri.size()) return {};
+  return "'" + uri + "' is no bus URI (expected unix:@NAME, socketcan:IFNAME or inproc:NAME)";
+}
+
+// --seed: CLI11 alone wraps "-1" to 2^64 - 1.
+std::string check_seed(const std::string& text) {
+  const bool digits = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+  if (digits && (text.size() < 20 || text <= "18446744073709551615")) return {};
+  return "'" + text + "' is not a seed (expected a whole number from 0 to 18446744073709551615)";
+}
 
 std::unique_ptr<heave::can::Bus> open(const std::string& uri) {
   if (uri.rfind("unix:", 0) == 0) return std::make_unique<heave::can::UnixBusHub>(uri.substr(5));
@@ -93,14 +111,17 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"heave-sim - plant simulator and CAN device emulator for the heaving-plate rig"};
   Options o;
-  app.add_option("--bus", o.bus_uri, "bus URI: unix:@NAME (this process is the hub) or socketcan:IFNAME")->required();
+  app.add_option("--bus", o.bus_uri, "bus URI: unix:@NAME (this process is the hub) or socketcan:IFNAME")
+      ->check(CLI::Validator(check_bus_uri, "URI"));
   app.add_option("--wing", o.wing,
                  "rigid | rubber | pitching: that wing's shipped plant (default rigid, or the --plant file's wing, "
                  "which must agree)");
   app.add_option("--plant", o.plant,
                  "plant file: every physical parameter of the plant (sim/plants/rigid.toml is the shipped rigid "
                  "wing; docs/sim.md §5)");
-  app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of every random draw")
+      ->check(CLI::Validator(check_seed, "UINT64"))
+      ->capture_default_str();
   app.add_option("--noise", o.noise, "noise level: 0 = none, 1 = default turbulence and sensor noise")
       ->capture_default_str();
   app.add_option("--fault", o.fault,
@@ -110,23 +131,28 @@ int main(int argc, char** argv) {
                  "wing needs one)")
       ->capture_default_str();
   app.add_option("--duration", o.duration_s, "stop after this much simulated time [s] (0 = until signalled)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.set_version_flag("--version", "heave-sim " HEAVE_VERSION_FULL);
   try {
     app.parse(argc, argv);
+    // Checked here, not by ->required(): --version and --help need no bus.
+    if (o.bus_uri.empty()) throw CLI::RequiredError("--bus (unix:@NAME or socketcan:IFNAME)");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // --help/--version print and succeed; every usage error is exit 2
+    // --help/--version print and succeed; every usage error is exit 2 (heave/common/exit_code.hpp)
+    return app.exit(e) == 0 ? heave::exit_code::kSuccess : heave::exit_code::kUsage;
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
     return run(o);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;       // --help/--version print and succeed; every usage error is exit 2
+    return app.exit(e) == 0 ? heave::exit_code::kSuccess : heave::exit_code::kUsage;
   } catch (const heave::ConfigError& e) {  // --wing / --plant: an unknown wing, a bad plant file
     std::fprintf(stderr, "heave-sim: %s\n", e.what());
-    return 2;
+    return heave::exit_code::kUsage;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "heave-sim: %s\n", e.what());
-    return 1;
+    return heave::exit_code::kFailure;
   }
 }

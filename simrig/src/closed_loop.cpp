@@ -18,7 +18,7 @@ namespace {
 
 void submit(SimRig& rig, const Waveform& w, std::int64_t seq) {
   if (const auto d = rig.policy(seq, w); !d.accepted)
-    throw std::invalid_argument("the rig rejects the waveform: " + d.summary());
+    throw PolicyRejected("the rig rejects the waveform: " + d.summary());
 }
 
 // One lockstep tick; nobody logs the 1 kHz samples here.
@@ -73,6 +73,7 @@ std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, 
       r.mean_speed_mps = t.period_s > 0 ? t.distance_m / t.period_s : 0.0;
       r.reynolds = r.mean_speed_mps * plant_cfg.wing_params.chord_m / plant_cfg.kinematic_viscosity_m2ps;
       r.flags = static_cast<std::uint32_t>(t.flags);  // trial_t flags (docs/design.md §3.3)
+      if (t.policy_seq > 1) r.flags &= ~static_cast<std::uint32_t>(heave::trial_t::POLICY_CHANGED);  // a re-send
       out.push_back(r);
     }
   }

@@ -57,3 +57,27 @@ add_test(NAME cli.plant_flag
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plant_flag_test.sh $<TARGET_FILE:heave> "${heave_sim_exe}"
                  ${PROJECT_SOURCE_DIR}/sim/plants ${CMAKE_CURRENT_BINARY_DIR}/plant_flag)
 set_tests_properties(cli.plant_flag PROPERTIES LABELS cli TIMEOUT 120)
+# One exit-code table for heave, heave-rig and heave-sim (README; heave/common/exit_code.hpp): a
+# case per code, and each usage error a new user met names the flag or word that was wrong.
+if(TARGET heave-sim AND TARGET heave-rig)
+  add_test(NAME cli.exit_codes
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes_test.sh $<TARGET_FILE:heave> $<TARGET_FILE:heave-sim>
+                   $<TARGET_FILE:heave-rig> ${CMAKE_CURRENT_BINARY_DIR}/exit_codes)
+  set_tests_properties(cli.exit_codes PROPERTIES LABELS cli TIMEOUT 120)
+  # heave learn's run directory over LCM (docs/design.md §6.3), three processes in a private
+  # network namespace: a start that failed leaves a directory that a new start or a resume takes
+  # over; resuming a finished run says so and moves nothing; --resume --flaps N extends the budget.
+  add_test(NAME cli.learn_resume
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/learn_resume_test.sh $<TARGET_FILE:heave> $<TARGET_FILE:heave-sim>
+                   $<TARGET_FILE:heave-rig> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/learn_resume)
+  set_tests_properties(cli.learn_resume PROPERTIES LABELS "cli;e2e" TIMEOUT 240 SKIP_RETURN_CODE 77)
+endif()
+# scripts/cmaes_driver.py as docs/benchmarks.md runs it: pycma-like progress lines and a summary, and
+# an evaluator path that does not exist named with where heave is built.
+add_test(NAME cli.cmaes_driver_progress COMMAND sh -c
+  "out=$(/usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/cmaes_driver.py --seed 1 -- $<TARGET_FILE:heave> evaluate \
+     --task bowl --budget 40) && echo \"$out\" | grep -q '^Iterat #Fevals' && echo \"$out\" | grep -Eq '^ +1 +[0-9]+ +0 ' && \
+   echo \"$out\" | grep -q 'flap budget spent after 40 flaps' && echo \"$out\" | grep -q '^final mean' && \
+   { /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/cmaes_driver.py -- build/host/heave evaluate 2>&1 | \
+     grep -q \"cannot run the evaluator 'build/host/heave': no such program\"; }")
+set_tests_properties(cli.cmaes_driver_progress PROPERTIES LABELS cli TIMEOUT 60)

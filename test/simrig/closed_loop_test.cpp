@@ -72,12 +72,27 @@ TEST(ClosedLoop, WorksWithTheDefaultRigConfigToo) {
   EXPECT_GT(records[0].reward, 0.0);
 }
 
+// One constant waveform: POLICY_CHANGED on the first flap only. The loop's re-sends of the same
+// waveform, which keep the rig from repeating a period late, are no change of policy.
+TEST(ClosedLoop, AConstantWaveformIsAChangedPolicyOnTheFirstFlapOnly) {
+  const auto tri = Waveform::from_preset(Preset::Triangle, spec::kNominalPeriod_s, spec::kNominalAmplitude_m);
+  const auto records = run_closed_loop(rigid(0.0), simulated_rig_config(), tri, 4, 0, kKick_radps);
+  ASSERT_EQ(records.size(), 4u);
+  constexpr auto kChanged = static_cast<std::uint32_t>(heave::trial_t::POLICY_CHANGED);
+  constexpr auto kLate = static_cast<std::uint32_t>(heave::trial_t::POLICY_LATE);
+  EXPECT_EQ(records[0].flags & kChanged, kChanged) << "the first flap starts the policy";
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    EXPECT_EQ(records[i].flags & kChanged, 0u) << "flap " << records[i].flap << " flags " << records[i].flags;
+    EXPECT_EQ(records[i].flags & kLate, 0u) << "flap " << records[i].flap << " flags " << records[i].flags;
+  }
+}
+
 TEST(ClosedLoop, AWaveformTheRigRejectsThrowsNamingTheRejection) {
   const double too_far = simulated_rig_config().limits.max_amplitude_m + 0.02;
   try {
     (void)run_closed_loop(rigid(0.0), simulated_rig_config(), sine(too_far), 3, 2, kKick_radps);
     FAIL() << "an amplitude of " << too_far << " m was run";
-  } catch (const std::invalid_argument& e) {
+  } catch (const PolicyRejected& e) {  // heave simulate exits 3 on it
     const std::string what = e.what();
     EXPECT_NE(what.find("rejects"), std::string::npos) << what;
     EXPECT_NE(what.find("amplitude"), std::string::npos) << "names the limit broken: " << what;

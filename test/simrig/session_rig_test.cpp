@@ -42,7 +42,7 @@ struct Outcome {
   std::int64_t rejected = 0;
   std::vector<heave::trial_t> trials;  // as the session logged them
   std::set<std::int64_t> policy_seqs;  // every policy it sent
-  std::vector<double> trial_rewards;
+  std::int64_t trials_told = 0;        // trials told to the learner
   std::string learner_state;
   std::int64_t priming_flaps = 0;  // logged before the budget's flaps (docs/design.md §6.2)
 };
@@ -63,7 +63,7 @@ Outcome run(std::uint64_t seed, double noise,
     r.in_time = rig.run(s, max_sim_s);
     r.phase = s.phase();
     r.outcome = s.outcome();
-    r.trial_rewards = s.trial_rewards();
+    r.trials_told = s.progress().trials;
     r.learner_state = s.learner().save();
     r.priming_flaps = s.progress().priming_flaps;
   }
@@ -102,7 +102,7 @@ TEST(SessionRig, ANoiseFreeSessionRunsToItsBudgetWithTheRigsTrialsInOrder) {
       EXPECT_GT(t.utime, r.trials[i - 1].utime);
     }
   }
-  EXPECT_EQ(static_cast<std::int64_t>(r.trial_rewards.size()), kFlaps) << "priming flaps are no trials";
+  EXPECT_EQ(r.trials_told, kFlaps) << "priming flaps are no trials";
 }
 
 TEST(SessionRig, TheSameSeedRunsBitForBitAndAnotherDoesNot) {

@@ -35,6 +35,7 @@ TEST(RunDirectory, CreatesTheLayoutAndRefusesToOverwriteARun) {
   for (const char* f : {RunDirectory::kConfigFile, RunDirectory::kLogFile, RunDirectory::kFlapsCsv,
                         RunDirectory::kTrialsCsv, RunDirectory::kNotesFile})
     EXPECT_TRUE(fs::exists(d / f)) << f;
+  RunDirectory::open_existing(d)->write_checkpoint("# it sent a policy\n");  // the run started
   try {
     RunDirectory::create(d, c);
     FAIL() << "overwrote a run";
@@ -161,6 +162,48 @@ TEST(RunDirectory, OpeningSomethingElseSaysWhatARunDirectoryIs) {
   } catch (const RunDirError& e) {
     EXPECT_NE(std::string(e.what()).find("not a run directory"), std::string::npos) << e.what();
   }
+}
+
+// A start that failed before its first policy (no checkpoint) leaves a directory a new start takes
+// over (docs/design.md §6.3); a file that is not the run's own keeps it refused.
+TEST(RunDirectory, ANewStartTakesOverARunThatNeverStarted) {
+  const fs::path d = fresh_dir("unstarted");
+  LearnConfig c;
+  c.run_id = 9;
+  { auto rd = RunDirectory::create(d, c); }
+  EXPECT_TRUE(RunDirectory::never_started(d));
+  c.run_id = 10;
+  { auto rd = RunDirectory::create(d, c); }
+  EXPECT_EQ(RunDirectory::open_existing(d)->config().run_id, 10);
+  std::ofstream(d / "notes.txt") << "mine\n";
+  EXPECT_THROW(RunDirectory::create(d, c), RunDirError) << "a file that is not the run's own";
+  fs::remove(d / "notes.txt");
+  RunDirectory::open_existing(d)->write_checkpoint("# started\n");
+  EXPECT_FALSE(RunDirectory::never_started(d));
+  fs::remove_all(d);
+}
+
+// finished.toml marks a run that ended by itself; extend_budget rewrites config.toml and clears it.
+TEST(RunDirectory, AFinishedRunIsMarkedAndABudgetExtensionClearsTheMark) {
+  const fs::path d = fresh_dir("finished");
+  LearnConfig c;
+  c.stop.max_flaps = 30;
+  {
+    auto rd = RunDirectory::create(d, c);
+    rd->write_checkpoint("[session]\nflaps = 30\n");
+    EXPECT_FALSE(rd->finished());
+    rd->mark_finished({"flap budget of 30 reached", 30});
+  }
+  auto rd = RunDirectory::open_existing(d);
+  ASSERT_TRUE(rd->finished());
+  EXPECT_EQ(rd->finished()->outcome, "flap budget of 30 reached");
+  EXPECT_EQ(rd->finished()->flaps, 30);
+  EXPECT_EQ(rd->checkpoint_flaps(), 30);
+  rd->extend_budget(45);
+  EXPECT_FALSE(rd->finished());
+  EXPECT_EQ(rd->config().stop.max_flaps, 45);
+  EXPECT_EQ(RunDirectory::open_existing(d)->config().stop.max_flaps, 45) << "config.toml holds the new budget";
+  fs::remove_all(d);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "heave/common/waveform.hpp"
@@ -18,9 +19,18 @@ struct ClosedLoopStats {
   double centering_s = 0.0;  // simulated time to READY [s]
 };
 
+// The rig refused the waveform (its limits, whole ticks): `heave simulate` exits 3 on it, as
+// `heave waveform` does (heave/common/exit_code.hpp).
+class PolicyRejected : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 // Centre, then run warmup + flaps periods of `w`; one record per recorded flap. kick_radps: spin
 // given to the wing when the run starts (the symmetric rigid wing needs one; it would have died out
-// during centering if given at t = 0). Throws std::invalid_argument when the rig refuses the
+// during centering if given at t = 0). The loop hands the rig the same waveform again at every
+// boundary, so that no period repeats late; those re-sends are no change of policy, and the records
+// keep POLICY_CHANGED for the first flap only. Throws PolicyRejected when the rig refuses the
 // waveform, heave::Error when centering fails or the run stops early.
 std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
                                              const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
