@@ -17,6 +17,9 @@ packages=(
   clang libclang-rt-14-dev                  # libFuzzer targets under fuzz/ (scripts/fuzz.sh)
   clang-format clang-tidy                   # the tree's format (ctest format.clang_format) and scripts/tidy.sh
   python3-cmaes nlohmann-json3-dev         # CMA-ES peer (scripts/cmaes_driver.py) and heave evaluate's JSON lines (docs/benchmarks.md)
+  libcpp-httplib-dev                        # heave monitor's HTTP server (docs/monitor.md)
+  chromium                                  # heave monitor's page in headless Chromium (ctest -L browser)
+  default-jdk-headless liblcm-java libjchart2d-java  # heave_lcmtypes.jar for lcm-spy / lcm-logplayer-gui (scripts/spy.sh)
 )
 if [[ "${1:-}" == "--cross" ]]; then
   packages+=(g++-aarch64-linux-gnu g++-i686-linux-gnu qemu-user)
@@ -30,6 +33,7 @@ if [[ "${1:-}" == "--cross" ]]; then
   done
   packages+=(libeigen3-dev libcli11-dev lintian debootstrap openssh-client
              systemd file)  # systemd-analyze verify on the unit; cross-test.sh names the binaries' ELF type
+  packages+=(qemu-system-x86 busybox-static cpio can-utils)  # scripts/vm-test.sh: the kernel's SocketCAN in a VM (ctest -L vm)
   unpack_cross_lcm() {
     local rc=$?
     [[ $rc -eq 0 ]] || exit $rc

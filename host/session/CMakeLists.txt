@@ -3,11 +3,14 @@
 add_library(heave_session
   src/config.cpp
   src/priming.cpp
+  src/raw_log.cpp
   src/session.cpp
   src/session_state.cpp
+  src/session_flow.cpp
   src/session_priming.cpp
   src/run_directory.cpp
   src/lcm_session.cpp
+  src/link_watch.cpp
   src/plot.cpp
   src/progress.cpp
 )

@@ -101,6 +101,7 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
       .also("priming")
       .also("stop")
       .also("link")
+      .also("log")
       .reject_unknown();
   read_policy(TomlSection(root, "policy", src), src, c.policy);
   read_trial(TomlSection(root, "trial", src), src, c.trial);
@@ -135,12 +136,18 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
       .string("command_channel", k.command_channel)
       .string("trial_channel", k.trial_channel)
       .string("status_channel", k.status_channel)
+      .string("raw_channel", k.raw_channel)
       .real("heartbeat_s", k.heartbeat_s)
       .real("rig_timeout_s", k.rig_timeout_s)
       .real("trial_timeout_s", k.trial_timeout_s)
       .real("center_timeout_s", k.center_timeout_s)
       .integer("max_fault_clears", k.max_fault_clears)
       .string("key_file", k.key_file)
+      .reject_unknown();
+  TomlSection(root, "log", src)
+      .boolean("raw", c.log.raw)
+      .integer("raw_every_flaps", c.log.raw_every_flaps)
+      .integer("raw_after_start_flaps", c.log.raw_after_start_flaps)
       .reject_unknown();
   try {
     validate(c);
@@ -188,7 +195,9 @@ void validate(const LearnConfig& c) {
     need(false, "priming", e.what());
   }
   need(c.stop.max_flaps >= 1, "stop.max_flaps", std::to_string(c.stop.max_flaps) + " (expected >= 1)");
-  need(c.stop.convergence_window >= 0, "stop.convergence_window", "expected >= 0 (0 disables)");
+  // Bounded so the session's state (two windows of rewards) has a size fixed by the config.
+  need(c.stop.convergence_window >= 0 && c.stop.convergence_window <= kMaxConvergenceWindow, "stop.convergence_window",
+       std::to_string(c.stop.convergence_window) + " (expected 0..10000 trials; 0 disables)");
   need(c.stop.convergence_tol > 0.0, "stop.convergence_tol", "expected > 0");
   need(c.link.heartbeat_s > 0.0 && c.link.rig_timeout_s > c.link.heartbeat_s, "link.heartbeat_s",
        "expected 0 < heartbeat_s < rig_timeout_s");
@@ -196,6 +205,10 @@ void validate(const LearnConfig& c) {
        "expected positive timeouts");
   need(c.link.max_fault_clears >= 0, "link.max_fault_clears", "expected >= 0");
   need(!c.link.lcm_url.empty(), "link.lcm_url", "empty (expected e.g. udpm://239.255.76.67:7667?ttl=0)");
+  need(c.log.raw_every_flaps >= 0, "log.raw_every_flaps",
+       std::to_string(c.log.raw_every_flaps) + " (expected >= 0: 1 keeps every period, 0 none)");
+  need(c.log.raw_after_start_flaps >= 0, "log.raw_after_start_flaps",
+       std::to_string(c.log.raw_after_start_flaps) + " (expected >= 0)");
 }
 
 std::string to_toml(const LearnConfig& c) {
@@ -234,12 +247,16 @@ std::string to_toml(const LearnConfig& c) {
                            {"command_channel", c.link.command_channel},
                            {"trial_channel", c.link.trial_channel},
                            {"status_channel", c.link.status_channel},
+                           {"raw_channel", c.link.raw_channel},
                            {"heartbeat_s", c.link.heartbeat_s},
                            {"rig_timeout_s", c.link.rig_timeout_s},
                            {"trial_timeout_s", c.link.trial_timeout_s},
                            {"center_timeout_s", c.link.center_timeout_s},
                            {"max_fault_clears", c.link.max_fault_clears},
                            {"key_file", c.link.key_file}}},  // the path only, never the key
+      {"log", toml::table{{"raw", c.log.raw},
+                          {"raw_every_flaps", c.log.raw_every_flaps},
+                          {"raw_after_start_flaps", c.log.raw_after_start_flaps}}},
   };
   std::ostringstream os;
   os << "# The configuration as run (written by heave; `heave learn --config` reads it back).\n" << root << "\n";

@@ -5,11 +5,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include <toml++/toml.h>
 
 #include "heave/common/clock.hpp"
 
@@ -76,7 +79,7 @@ const char* RunDirectory::flaps_csv_header() {
 
 const char* RunDirectory::trials_csv_header() {
   return "trial,last_flap,policy_seq,reward,flaps_used,reward_avg,best_reward,"
-         "p1,p2,p3,p4,p5,mean1,mean2,mean3,mean4,mean5\n";
+         "p1,p2,p3,p4,p5,mean1,mean2,mean3,mean4,mean5,mean_reward_est\n";
 }
 
 RunDirectory::RunDirectory(fs::path dir, LearnConfig config) : dir_(std::move(dir)), config_(std::move(config)) {
@@ -84,6 +87,7 @@ RunDirectory::RunDirectory(fs::path dir, LearnConfig config) : dir_(std::move(di
   channels_.command = config_.link.command_channel;
   channels_.trial = config_.link.trial_channel;
   channels_.status = config_.link.status_channel;
+  channels_.raw = config_.link.raw_channel;
 }
 
 RunDirectory::~RunDirectory() {
@@ -95,11 +99,24 @@ RunDirectory::~RunDirectory() {
   }
 }
 
+bool RunDirectory::never_started(const fs::path& dir) {
+  return fs::exists(dir / kConfigFile) && !fs::exists(dir / kCheckpointFile);
+}
+
 std::unique_ptr<RunDirectory> RunDirectory::create(const fs::path& dir, const LearnConfig& config) {
   std::error_code ec;
-  if (fs::exists(dir) && !fs::is_empty(dir))
-    throw RunDirError(dir.string() + ": already exists and is not empty (give a new directory, or --resume " +
-                      dir.string() + " to continue that run)");
+  if (fs::exists(dir) && !fs::is_empty(dir)) {
+    // A start that failed before its first policy left only the run's own files: start it anew
+    // (docs/design.md §6.3). Anything else in the directory is somebody's and stays.
+    const std::vector<std::string> own{kConfigFile, kLogFile, kFlapsCsv, kTrialsCsv, kNotesFile};
+    bool only_own = never_started(dir);
+    for (const auto& e : fs::directory_iterator(dir))
+      only_own = only_own && std::find(own.begin(), own.end(), e.path().filename().string()) != own.end();
+    if (!only_own)
+      throw RunDirError(dir.string() + ": already exists and is not empty (give a new directory, or --resume " +
+                        dir.string() + " to continue that run)");
+    for (const auto& f : own) fs::remove(dir / f, ec);
+  }
   fs::create_directories(dir, ec);
   if (ec) throw RunDirError(dir.string() + ": cannot create the run directory: " + ec.message());
   std::unique_ptr<RunDirectory> rd(new RunDirectory(dir, config));
@@ -185,6 +202,11 @@ void RunDirectory::log_trial(const heave::trial_t& m) {
   if (!durable_) std::fflush(log_->getFilePtr());
 }
 
+void RunDirectory::log_raw(const heave::raw_sample_t& m) {
+  encode_to(m, buffer_);
+  write_event(channels_.raw, buffer_.data(), static_cast<int>(buffer_.size()), false);
+}
+
 void RunDirectory::append_flap_row(const std::string& row) {
   std::fputs(row.c_str(), flaps_);
   std::fflush(flaps_);
@@ -203,7 +225,10 @@ void RunDirectory::note(const std::string& text) {
 CsvMarks RunDirectory::csv_marks() const {
   std::fflush(flaps_);
   std::fflush(trials_);
-  return {fs::file_size(dir_ / kFlapsCsv), fs::file_size(dir_ / kTrialsCsv)};
+  std::fflush(log_->getFilePtr());
+  const long log_bytes = std::ftell(log_->getFilePtr());
+  if (log_bytes < 0) fail_errno("cannot tell the length of", dir_ / kLogFile);
+  return {fs::file_size(dir_ / kFlapsCsv), fs::file_size(dir_ / kTrialsCsv), static_cast<std::uint64_t>(log_bytes)};
 }
 
 void RunDirectory::truncate_csv(const CsvMarks& marks) {
@@ -229,18 +254,77 @@ void RunDirectory::write_checkpoint(const std::string& text) {
   if (durable_) fsync_dir(dir_);
 }
 
+void RunDirectory::mark_finished(const FinishedMark& mark) {
+  toml::table t{{"outcome", mark.outcome}, {"flaps", mark.flaps}};
+  std::ostringstream os;
+  os << "# heave learn: the run ended by itself; --resume DIR --flaps N (N > flaps) extends it.\n" << t << "\n";
+  write_atomically(dir_ / kFinishedFile, os.str());
+  note("finished: " + mark.outcome + " after " + std::to_string(mark.flaps) + " flaps");
+}
+
+std::optional<FinishedMark> RunDirectory::finished() const {
+  const fs::path p = dir_ / kFinishedFile;
+  if (!fs::exists(p)) return std::nullopt;
+  try {
+    const toml::table t = toml::parse_file(p.string());
+    return FinishedMark{t["outcome"].value_or(std::string("finished")), t["flaps"].value_or(std::int64_t{0})};
+  } catch (const toml::parse_error& e) {
+    throw RunDirError(p.string() + ": not valid TOML (" + std::string(e.description()) +
+                      "); delete it to resume the run as unfinished");
+  }
+}
+
+void RunDirectory::extend_budget(int max_flaps) {
+  const int before = config_.stop.max_flaps;
+  config_.stop.max_flaps = max_flaps;
+  write_atomically(dir_ / kConfigFile, to_toml(config_));
+  std::error_code ec;
+  fs::remove(dir_ / kFinishedFile, ec);
+  if (ec) throw RunDirError((dir_ / kFinishedFile).string() + ": cannot remove: " + ec.message());
+  note("resume: flap budget " + std::to_string(before) + " -> " + std::to_string(max_flaps) + " (--flaps)");
+}
+
+std::int64_t RunDirectory::checkpoint_flaps() const {
+  const auto text = read_checkpoint();
+  if (!text) return 0;
+  try {
+    return toml::parse(*text)["session"]["flaps"].value_or(std::int64_t{0});
+  } catch (const toml::parse_error& e) {
+    throw RunDirError((dir_ / kCheckpointFile).string() + ": not valid TOML: " + std::string(e.description()));
+  }
+}
+
+void RunDirectory::write_atomically(const fs::path& dst, const std::string& text) const {
+  const fs::path tmp = dst.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) fail_errno("cannot write", tmp);
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool synced = std::fflush(f) == 0 && (!durable_ || ::fsync(::fileno(f)) == 0);
+  std::fclose(f);
+  if (!wrote || !synced) fail_errno("cannot write", tmp);
+  if (std::rename(tmp.c_str(), dst.c_str()) != 0) fail_errno("cannot rename into", dst);
+  if (durable_) fsync_dir(dir_);
+}
+
 std::optional<std::string> RunDirectory::read_checkpoint() const {
   const fs::path p = dir_ / kCheckpointFile;
   if (!fs::exists(p)) return std::nullopt;
   return read_text(p);
 }
 
-std::vector<LoggedEvent> RunDirectory::read_log(const fs::path& log_path, const LogChannels& ch) {
+std::vector<LoggedEvent> RunDirectory::read_log(const fs::path& log_path, const LogChannels& ch, std::uint64_t from) {
   std::vector<LoggedEvent> out;
   if (!fs::exists(log_path)) return out;
   lcm::LogFile log(log_path.string(), "r");
   if (!log.good()) fail_errno("cannot read the event log", log_path);
+  if (from > fs::file_size(log_path))
+    throw RunDirError(log_path.string() + ": the checkpoint marks " + std::to_string(from) +
+                      " bytes but the log has only " + std::to_string(fs::file_size(log_path)) +
+                      " (the log was cut after the checkpoint was written)");
+  if (from > 0 && std::fseek(log.getFilePtr(), static_cast<long>(from), SEEK_SET) != 0)
+    fail_errno("cannot seek in the event log", log_path);
   while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel == ch.raw) continue;
     LoggedEvent ev;
     ev.timestamp_us = e->timestamp;
     ev.channel = e->channel;

@@ -16,7 +16,6 @@ namespace {
 // A learner's vector as the span the waveform and the message builders take.
 std::span<const double> values_of(const Eigen::VectorXd& v) { return {v.data(), static_cast<std::size_t>(v.size())}; }
 
-constexpr std::size_t kAverageWindow = 50;
 constexpr double kClearWait_s = 2.0;  // CLEAR_FAULT not taken within this: try again or give up
 using heave::command_t;
 using heave::status_t;
@@ -100,7 +99,8 @@ Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, Ses
       dir_(dir),
       rig_(rig),
       observer_(observer),
-      learner_(std::make_unique<heave::learning::WeightPerturbation>(learner_config(config))) {
+      learner_(std::make_unique<heave::learning::WeightPerturbation>(learner_config(config))),
+      raw_filter_(config.log) {
   run_id_ = config_.run_id != 0 ? config_.run_id : heave::clock::wall_us();
   // Wall-clock based, so a resumed host's commands still count as newer than the old host's.
   command_seq_ = heave::clock::wall_us();
@@ -160,6 +160,7 @@ void Session::send_candidate(std::int64_t seq, double now_s) {
   const policy_t m = make_policy(run_id_, seq, values_of(c.ask.policy), config_.policy.period_s,
                                  config_.policy.amplitude_m, heave::clock::wall_us());
   c.sent = true;
+  c.sent_s = now_s;
   // The candidate is in a checkpoint before the rig can run it, so resume can always tell it.
   checkpoint();
   if (dir_) dir_->log_policy(m);
@@ -194,6 +195,8 @@ void Session::start(double now_s) {
   last_status_s_ = now_s;
   last_flap_s_ = now_s;
   note("session start, run_id " + std::to_string(run_id_));
+  if (dir_)
+    if (auto w = disk_space_warning(dir_->path(), config_, config_.stop.max_flaps - progress_.flaps)) note(*w);
   command(command_t::HEARTBEAT, now_s);
 }
 
@@ -203,9 +206,10 @@ void Session::on_status(const status_t& s, double now_s) {
   const bool changed = s.state != rig_state_;
   rig_state_ = s.state;
   if (changed && dir_) dir_->log_status(s);
-  if (changed && (s.state == status_t::FAULT || s.state == status_t::ESTOP))
-    note("rig " + std::string(s.state == status_t::ESTOP ? "ESTOP" : "FAULT") + " code " +
-         std::to_string(s.fault_code) + ": " + s.fault_message);
+  if (s.state == status_t::FAULT || s.state == status_t::ESTOP)
+    last_fault_ = std::string(s.state == status_t::ESTOP ? "ESTOP" : "FAULT") + " code " +
+                  std::to_string(s.fault_code) + ": " + s.fault_message;
+  if (changed && (s.state == status_t::FAULT || s.state == status_t::ESTOP)) note("rig " + last_fault_);
 
   if (priming_rejected(s)) {
     outcome_ = "the rig rejected the start policy: " + s.rejection;
@@ -246,6 +250,11 @@ void Session::on_status(const status_t& s, double now_s) {
       } else if (s.state == status_t::IDLE) {
         command(command_t::CENTER, now_s);
         set_phase(Phase::Centering, "");
+      } else if (s.state == status_t::READY && s.run_id > 0 && s.run_id != run_id_) {
+        // Left READY by another run: the rig takes policies of the run its last CENTER/START named
+        // (docs/design.md §3.3), so centre again under ours before the first policy.
+        command(command_t::CENTER, now_s);
+        set_phase(Phase::Centering, "rig ready for run " + std::to_string(s.run_id) + ": centring for ours");
       } else if (s.state == status_t::READY) {
         set_phase(Phase::Priming, "");
       } else if (s.state == status_t::RUNNING) {
@@ -274,6 +283,7 @@ void Session::on_status(const status_t& s, double now_s) {
         drop_skipped_before(s.policy_seq);
         maybe_send_next(now_s);
       }
+      resend_lost_policy(s, now_s);
       if (s.state == status_t::FAULT || s.state == status_t::ESTOP) {
         set_phase(Phase::Paused, "rig fault " + std::to_string(s.fault_code) + ": " + s.fault_message);
       } else if (s.state == status_t::READY || s.state == status_t::IDLE) {
@@ -394,17 +404,15 @@ void Session::finish_trial(std::int64_t seq, Candidate& c) {
   c.told = true;
   if (c.sum_w > 0.0) {
     reward = learner_->tell(c.ask, raw, weight);
-    trial_rewards_.push_back(reward);
-    window_.push_back(reward);
-    if (window_.size() > kAverageWindow) window_.pop_front();
-    best_reward_ = trial_rewards_.size() == 1 ? reward : std::max(best_reward_, reward);
+    recent_rewards_.push_back(reward);
+    if (recent_rewards_.size() > recent_capacity()) recent_rewards_.pop_front();
+    best_reward_ = progress_.trials == 0 ? reward : std::max(best_reward_, reward);
+    ++progress_.trials;
   }
-  double avg = 0.0;
-  for (double r : window_) avg += r;
-  avg = window_.empty() ? 0.0 : avg / static_cast<double>(window_.size());
-  progress_.trials = static_cast<std::int64_t>(trial_rewards_.size());
+  const double avg = moving_average();
   progress_.moving_average = avg;
   progress_.best_reward = best_reward_;
+  if (c.sum_w > 0.0 && observer_) observer_->on_trial(progress_.trials, reward);
   last_finished_seq_ = seq;
   // Kept (told) until a later policy's flap arrives, so a late repeat of it is recognised.
   if (dir_) {
@@ -413,6 +421,8 @@ void Session::finish_trial(std::int64_t seq, Candidate& c) {
                       fmt("%.9g", avg) + "," + fmt("%.9g", best_reward_);
     for (Eigen::Index i = 0; i < c.ask.policy.size(); ++i) row += "," + fmt("%.9g", c.ask.policy[i]);
     for (Eigen::Index i = 0; i < learner_->mean().size(); ++i) row += "," + fmt("%.9g", learner_->mean()[i]);
+    // The baseline: the learner's estimate of the mean policy's reward (heave plot draws it).
+    row += learner_->has_baseline() ? "," + fmt("%.9g", learner_->baseline()) : std::string(",nan");
     dir_->append_trial_row(row + "\n");
   }
 }
@@ -426,37 +436,6 @@ void Session::flap_row(const trial_t& m, FlapUse use, double weight) {
                 static_cast<long long>(m.policy_seq), m.reward, m.distance_m, m.work_J, m.tracking_rms_m,
                 m.mean_rate_radps, m.period_s, m.flags, flap_use_name(use), weight);
   dir_->append_flap_row(buf);
-}
-
-void Session::check_stop() {
-  if (stop_requested_) return;
-  // The rig finishes the period it is in after STOP: stop one flap early so the last is the budget's.
-  if (progress_.flaps + 1 >= config_.stop.max_flaps) {
-    request_stop("flap budget of " + std::to_string(config_.stop.max_flaps) + " reached");
-    return;
-  }
-  const int w = config_.stop.convergence_window;
-  const auto n = static_cast<std::int64_t>(trial_rewards_.size());
-  if (w <= 0 || n < 2 * w || n - convergence_ref_trial_ < w) return;
-  // Converged when the moving average over the last window gained less than tol (relative) on
-  // the window before it.
-  double now = 0.0, before = 0.0;
-  for (int i = 0; i < w; ++i) {
-    now += trial_rewards_[static_cast<std::size_t>(n - 1 - i)];
-    before += trial_rewards_[static_cast<std::size_t>(n - 1 - w - i)];
-  }
-  convergence_ref_trial_ = n;
-  if (before > 0.0 && (now - before) / before < config_.stop.convergence_tol)
-    request_stop("converged: the last " + std::to_string(w) + " trials' mean reward gained " +
-                 fmt("%.3g %%", 100.0 * (now - before) / before) + " on the " + std::to_string(w) + " before");
-}
-
-void Session::request_stop(const std::string& why) {
-  if (stop_requested_) return;
-  stop_requested_ = true;
-  stop_reason_ = why;
-  note("stop requested: " + why);
-  outcome_ = why;
 }
 
 void Session::begin_stop(const std::string& why, double now_s) {
@@ -475,7 +454,8 @@ void Session::poll(double now_s) {
   }
   if (now_s - last_heartbeat_s_ >= config_.link.heartbeat_s) command(command_t::HEARTBEAT, now_s);
   const double stop_timeout_s = 5.0 * config_.policy.period_s + config_.link.rig_timeout_s;
-  if (phase_ == Phase::Clearing && now_s - phase_since_s_ > kClearWait_s) set_phase(Phase::Paused, "fault persists");
+  if (phase_ == Phase::Clearing && now_s - phase_since_s_ > kClearWait_s)
+    set_phase(Phase::Paused, "fault persists after CLEAR_FAULT: rig " + last_fault_);
   if (phase_ == Phase::Stopping && now_s - phase_since_s_ > stop_timeout_s) {
     set_phase(Phase::Done, stop_reason_ + " (the rig did not confirm the stop)");
     return;

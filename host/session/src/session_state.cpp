@@ -1,6 +1,7 @@
 // Session persistence: the checkpoint (TOML, doubles as exact hex text) and resume from the run
 // directory's checkpoint + event log, so no flap the rig reported is lost or counted twice.
 #include <algorithm>
+#include <deque>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -44,11 +45,43 @@ double get_hex(const toml::table& t, const char* key) {
   return parse_hex_double(*v, key);
 }
 
+// The rewards of the last trials and the number of trials, from a checkpoint's [session].
+void restore_rewards(const toml::table& s, std::size_t capacity, std::deque<double>& recent, std::int64_t& trials) {
+  recent.clear();
+  if (s.get("recent_rewards")) {
+    const Eigen::VectorXd r = parse_vector(s.get("recent_rewards"), "session.recent_rewards");
+    recent.assign(r.data(), r.data() + r.size());
+    trials = get_int(s, "trials");
+  } else {  // a checkpoint written before state replaced history: every trial's reward
+    const Eigen::VectorXd r = parse_vector(s.get("rewards"), "session.rewards");
+    recent.assign(r.data(), r.data() + r.size());
+    trials = static_cast<std::int64_t>(r.size());
+  }
+  if (static_cast<std::int64_t>(recent.size()) > trials)
+    throw RunDirError("checkpoint: session.recent_rewards has " + std::to_string(recent.size()) +
+                      " entries but session.trials is " + std::to_string(trials) +
+                      " (expected no more rewards than trials)");
+  while (recent.size() > capacity) recent.pop_front();
+}
+
 }  // namespace
 
+std::size_t Session::recent_capacity() const {
+  return std::max(kAverageWindow, 2 * static_cast<std::size_t>(std::max(config_.stop.convergence_window, 0)));
+}
+
+double Session::moving_average() const {
+  const std::size_t n = std::min(kAverageWindow, recent_rewards_.size());
+  double sum = 0.0;
+  for (std::size_t i = recent_rewards_.size() - n; i < recent_rewards_.size(); ++i) sum += recent_rewards_[i];
+  return n == 0 ? 0.0 : sum / static_cast<double>(n);
+}
+
+// State, not history: every entry below has a size fixed by the config, so the checkpoint written
+// after each flap costs the same at flap 100,000 as at flap 1 (docs/design.md §6.3).
 std::string Session::save_state() const {
   toml::array rewards;
-  for (double r : trial_rewards_) rewards.push_back(hex_double(r));
+  for (double r : recent_rewards_) rewards.push_back(hex_double(r));
   const CsvMarks marks = dir_ ? dir_->csv_marks() : CsvMarks{};
   toml::table session{
       {"run_id", run_id_},
@@ -65,7 +98,9 @@ std::string Session::save_state() const {
       {"best_reward", hex_double(best_reward_)},
       {"csv_flaps_bytes", static_cast<std::int64_t>(marks.flaps_bytes)},
       {"csv_trials_bytes", static_cast<std::int64_t>(marks.trials_bytes)},
-      {"rewards", rewards},
+      {"log_bytes", static_cast<std::int64_t>(marks.log_bytes)},
+      {"trials", progress_.trials},
+      {"recent_rewards", rewards},
   };
   toml::array cands;
   for (const auto& [seq, c] : candidates_) {
@@ -113,11 +148,7 @@ void Session::restore_state(const std::string& text) {
   priming_last_seq_ = (*s)["priming_last_seq"].value_or(std::int64_t{-1});
   fault_clears_ = static_cast<int>(get_int(*s, "fault_clears"));
   best_reward_ = get_hex(*s, "best_reward");
-  const Eigen::VectorXd rewards = parse_vector(s->get("rewards"), "session.rewards");
-  trial_rewards_.assign(rewards.data(), rewards.data() + rewards.size());
-  window_.clear();
-  for (std::size_t i = trial_rewards_.size() > 50 ? trial_rewards_.size() - 50 : 0; i < trial_rewards_.size(); ++i)
-    window_.push_back(trial_rewards_[i]);
+  restore_rewards(*s, recent_capacity(), recent_rewards_, progress_.trials);
   learner_ = std::make_unique<heave::learning::WeightPerturbation>(
       heave::learning::WeightPerturbation::restore(*learner_text));
   candidates_.clear();
@@ -143,14 +174,12 @@ void Session::restore_state(const std::string& text) {
       candidates_.emplace(get_int(*t, "seq"), std::move(c));
     }
   }
-  progress_.trials = static_cast<std::int64_t>(trial_rewards_.size());
   progress_.best_reward = best_reward_;
-  double avg = 0.0;
-  for (double r : window_) avg += r;
-  progress_.moving_average = window_.empty() ? 0.0 : avg / static_cast<double>(window_.size());
+  progress_.moving_average = moving_average();
+  log_mark_ = (*s)["log_bytes"].value<std::int64_t>();
   if (dir_) {
     const CsvMarks marks{static_cast<std::uint64_t>(get_int(*s, "csv_flaps_bytes")),
-                         static_cast<std::uint64_t>(get_int(*s, "csv_trials_bytes"))};
+                         static_cast<std::uint64_t>(get_int(*s, "csv_trials_bytes")), 0};
     dir_->truncate_csv(marks);
   }
 }
@@ -169,9 +198,12 @@ std::unique_ptr<Session> Session::resume(RunDirectory& dir, RigPort& rig, Sessio
   s->restore_state(*text);
   s->progress_.max_flaps = dir.config().stop.max_flaps;
   LogChannels ch{dir.config().link.policy_channel, dir.config().link.command_channel, dir.config().link.trial_channel,
-                 dir.config().link.status_channel};
-  const auto events = RunDirectory::read_log(dir.path() / RunDirectory::kLogFile, ch);
-  std::int64_t trials_in_log = 0, max_seq = 0;
+                 dir.config().link.status_channel, dir.config().link.raw_channel};
+  // Only what was logged after the checkpoint is read (its byte mark), so a resume costs the same
+  // after a day as after a minute; a checkpoint without the mark reads the log from the start.
+  const std::uint64_t from = s->log_mark_ ? static_cast<std::uint64_t>(*s->log_mark_) : 0;
+  const auto events = RunDirectory::read_log(dir.path() / RunDirectory::kLogFile, ch, from);
+  std::int64_t trials_in_log = s->log_mark_ ? s->trials_logged_ : 0, max_seq = 0;
   for (const auto& e : events) {
     if (e.kind == LoggedEvent::Kind::Policy && e.policy.run_id == s->run_id_) max_seq = std::max(max_seq, e.policy.seq);
     if (e.kind != LoggedEvent::Kind::Trial) continue;

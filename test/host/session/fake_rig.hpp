@@ -21,6 +21,7 @@ class FakeRig final : public RigPort {
   // --- knobs ---
   std::set<std::int64_t> delay_seq;         // these policies arrive one period late
   std::set<std::int64_t> reject_seq;        // these are rejected with a reason
+  std::set<std::int64_t> lose_seq;          // these never arrive (a dropped datagram)
   std::set<std::int64_t> drop_trial_index;  // these trials are never delivered
   std::int64_t fault_at_trial = -1;         // FAULT after this trial index
   bool fault_sticks = false;                // CLEAR_FAULT does not clear it
@@ -37,6 +38,7 @@ class FakeRig final : public RigPort {
 
   void send_policy(const heave::policy_t& m) override {
     sent_seqs.push_back(m.seq);
+    if (lose_seq.count(m.seq)) return;
     if (delay_seq.count(m.seq)) {
       delayed_ = m;
       return;

@@ -2,6 +2,7 @@
 // lost or counted twice, including a flap that reached the log but not the checkpoint.
 #include <unistd.h>
 
+#include <deque>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -114,7 +115,7 @@ TEST_P(SessionResumeByBaseline, TheCheckpointRestoresTheLearnerExactly) {
   c.priming.max_flaps = 0;  // resume with priming: session_priming_test.cpp
   c.stop.max_flaps = 100;
   std::string learner_text;
-  std::vector<double> rewards;
+  std::deque<double> rewards;
   {
     auto dir = RunDirectory::create(d, c);
     FakeRig rig;
@@ -123,13 +124,13 @@ TEST_P(SessionResumeByBaseline, TheCheckpointRestoresTheLearnerExactly) {
     s.start(t);
     run_periods(s, rig, 25, t);
     learner_text = s.learner().save();
-    rewards = s.trial_rewards();
+    rewards = s.recent_rewards();
   }
   auto dir = RunDirectory::open_existing(d);
   FakeRig rig2;
   auto s = Session::resume(*dir, rig2);
   EXPECT_EQ(s->learner().save(), learner_text);
-  EXPECT_EQ(s->trial_rewards(), rewards);
+  EXPECT_EQ(s->recent_rewards(), rewards);
   fs::remove_all(d);
 }
 

@@ -57,6 +57,15 @@ Rows read_csv(const fs::path& p) {
 constexpr int kFlapSeq = 4, kFlapReward = 5, kFlapUse = 12;
 constexpr int kTrialSeq = 2, kTrialReward = 3, kTrialFlapsUsed = 4, kTrialP1 = 7;
 
+// Every trial's reward as the session tells its observer (the session itself keeps only the last).
+struct TrialRecorder : SessionObserver {
+  std::vector<double> rewards;
+  void on_trial(std::int64_t trial, double reward) override {
+    EXPECT_EQ(trial, static_cast<std::int64_t>(rewards.size()) + 1);
+    rewards.push_back(reward);
+  }
+};
+
 double mean_of(const std::vector<double>& v, std::size_t from, std::size_t to) {
   return std::accumulate(v.begin() + static_cast<long>(from), v.begin() + static_cast<long>(to), 0.0) /
          static_cast<double>(to - from);
@@ -64,7 +73,8 @@ double mean_of(const std::vector<double>& v, std::size_t from, std::size_t to) {
 
 TEST(Session, BringsTheRigUpAndStreamsOnePeriodAhead) {
   FakeRig rig;
-  Session s(small_config(300), nullptr, rig);
+  TrialRecorder told;
+  Session s(small_config(300), nullptr, rig, &told);
   drive(s, rig);
   ASSERT_EQ(s.phase(), Session::Phase::Done) << s.outcome();
   // CENTER, START, then STOP at the end, nothing else.
@@ -78,7 +88,8 @@ TEST(Session, BringsTheRigUpAndStreamsOnePeriodAhead) {
   EXPECT_EQ(s.progress().trials, 300);
   EXPECT_EQ(s.gaps(), 0);
   // The reward peaks at the triangle: learning moves toward it.
-  const auto& r = s.trial_rewards();
+  const auto& r = told.rewards;
+  ASSERT_EQ(static_cast<std::int64_t>(r.size()), s.progress().trials);
   EXPECT_GT(mean_of(r, r.size() - 30, r.size()), mean_of(r, 0, 30) + 0.01);
 }
 
@@ -98,6 +109,27 @@ TEST(Session, ALatePolicyIsARepeatFlapNotASecondTrial) {
   // 40 flaps, one of them a repeat of an already-told candidate.
   EXPECT_EQ(s.progress().flaps, 40);
   EXPECT_EQ(s.progress().trials, 39) << ran;
+}
+
+TEST(Session, PoliciesLostOnTheWayAreSentAgainUnderANewSeqInsteadOfStallingTheRun) {
+  FakeRig rig;
+  // 5 goes out while 4 runs, 6 after 4's flap (one period ahead): both datagrams are dropped, so
+  // the rig repeats 4 with nothing pending, and without a re-send it would repeat 4 for ever.
+  rig.lose_seq = {5, 6};
+  struct Notes : SessionObserver {
+    std::string all;
+    void on_note(const std::string& text) override { all += text + "\n"; }
+  } notes;
+  Session s(small_config(40), nullptr, rig, &notes);
+  drive(s, rig);
+  ASSERT_EQ(s.phase(), Session::Phase::Done) << s.outcome();
+  std::string ran;
+  for (auto q : rig.executed) ran += std::to_string(q) + " ";
+  EXPECT_EQ(std::count(rig.executed.begin(), rig.executed.end(), 4), 2) << ran;
+  EXPECT_EQ(std::count(rig.executed.begin(), rig.executed.end(), 7), 1) << "5's draw, sent again as 7: " << ran;
+  EXPECT_NE(notes.all.find("policy seq 5 never reached the rig"), std::string::npos) << notes.all;
+  EXPECT_EQ(s.progress().flaps, 40);
+  EXPECT_EQ(s.progress().trials, 39) << "every flap but the repeat is a trial: " << ran;
 }
 
 TEST(Session, EpisodicTrialsSettleSkipTheTransientAndAverage) {
@@ -180,6 +212,25 @@ TEST(Session, AFaultThatWillNotClearFailsTheRunWithTheReason) {
   EXPECT_EQ(s.phase(), Session::Phase::Failed);
   EXPECT_NE(s.outcome().find("injected fault"), std::string::npos) << s.outcome();
   EXPECT_EQ(std::count(rig.commands.begin(), rig.commands.end(), std::int8_t{heave::command_t::CLEAR_FAULT}), 2);
+}
+
+// "paused: fault persists" names the fault it means (code and message), not only that one persists.
+TEST(Session, AFaultThatPersistsAfterClearFaultIsNamedInTheNote) {
+  struct Notes final : SessionObserver {
+    std::vector<std::string> notes;
+    void on_note(const std::string& t) override { notes.push_back(t); }
+  } notes;
+  FakeRig rig;
+  rig.fault_at_trial = 5;
+  rig.fault_sticks = true;
+  LearnConfig c = small_config(60);
+  c.link.max_fault_clears = 2;
+  Session s(c, nullptr, rig, &notes);
+  drive(s, rig);
+  const auto it = std::find_if(notes.notes.begin(), notes.notes.end(),
+                               [](const std::string& n) { return n.find("fault persists") != std::string::npos; });
+  ASSERT_NE(it, notes.notes.end()) << "no note says the fault persists";
+  EXPECT_NE(it->find("FAULT code 42: injected fault"), std::string::npos) << *it;
 }
 
 TEST(Session, ARejectedPolicyIsForgottenAndTheNextOneRuns) {

@@ -50,6 +50,8 @@ struct LearnerConfig {
   std::uint64_t seed = 1;
 };
 
+constexpr int kMaxConvergenceWindow = 10000;  // trials; the session keeps 2 windows of rewards
+
 struct StopConfig {
   int max_flaps = 1000;            // flap budget: every flap the rig reports after priming counts
   int convergence_window = 0;      // trials in the moving average; 0 disables the convergence test
@@ -62,12 +64,21 @@ struct LinkConfig {
   std::string command_channel = "HEAVE_COMMAND";
   std::string trial_channel = "HEAVE_TRIAL";
   std::string status_channel = "HEAVE_STATUS";
-  double heartbeat_s = 0.2;        // HEARTBEAT command period, keeps the rig's watchdog fed
-  double rig_timeout_s = 5.0;      // no status for this long: the rig is gone, stop with an error
-  double trial_timeout_s = 10.0;   // running but no trial for this long: stop with an error
-  double center_timeout_s = 60.0;  // CENTER to READY
-  int max_fault_clears = 3;        // faults cleared automatically before giving up
-  std::string key_file;            // HMAC key (hex, mode 600) to sign with; "" = unsigned (docs/hardening.md)
+  std::string raw_channel = "HEAVE_RAW";  // logged per [log] when the rig publishes it (heave-rig --raw)
+  double heartbeat_s = 0.2;               // HEARTBEAT command period, keeps the rig's watchdog fed
+  double rig_timeout_s = 5.0;             // no status for this long: the rig is gone, stop with an error
+  double trial_timeout_s = 10.0;          // running but no trial for this long: stop with an error
+  double center_timeout_s = 60.0;         // CENTER to READY
+  int max_fault_clears = 3;               // faults cleared automatically before giving up
+  std::string key_file;                   // HMAC key (hex, mode 600) to sign with; "" = unsigned (docs/hardening.md)
+};
+
+// Which of the rig's 1 kHz HEAVE_RAW samples the run keeps in events.lcmlog (docs/design.md §6.3).
+// All of them would be ~0.48 GB an hour; the default keeps a day's run under 0.4 GB.
+struct LogConfig {
+  int raw_every_flaps = 50;       // keep every Nth period's samples; 1 = all, 0 = only after_start
+  int raw_after_start_flaps = 5;  // and the first N periods after each START, with the ticks before them
+  bool raw = true;                // false: keep no raw sample at all
 };
 
 struct LearnConfig {
@@ -78,6 +89,7 @@ struct LearnConfig {
   PrimingConfig priming;  // the START policy until the plate's speed is steady (priming.hpp)
   StopConfig stop;
   LinkConfig link;
+  LogConfig log;
 
   // Flaps a candidate runs for: settle flaps (at least one under Skip) plus the counted ones.
   int flaps_per_candidate() const;

@@ -11,16 +11,22 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "heave/auth/auth.hpp"
+#include "heave/session/link_watch.hpp"
 #include "heave/session/session.hpp"
 
 namespace heave::session {
 
 // With a key (link.key_file, docs/hardening.md) every policy and command goes out HMAC-SHA256-signed.
+// With a watch, every policy's run and seq are told to it before they go out.
 class LcmRigPort final : public RigPort {
  public:
-  LcmRigPort(lcm::LCM& lcm, const LinkConfig& link, std::optional<heave::auth::Key> key = std::nullopt)
-      : lcm_(lcm), link_(link), key_(std::move(key)) {}
-  void send_policy(const heave::policy_t& msg) override { publish(link_.policy_channel, msg); }
+  LcmRigPort(lcm::LCM& lcm, const LinkConfig& link, std::optional<heave::auth::Key> key = std::nullopt,
+             LinkWatch* watch = nullptr)
+      : lcm_(lcm), link_(link), key_(std::move(key)), watch_(watch) {}
+  void send_policy(const heave::policy_t& msg) override {
+    if (watch_) watch_->sent_policy(msg.run_id, msg.seq);
+    publish(link_.policy_channel, msg);
+  }
   void send_command(const heave::command_t& msg) override { publish(link_.command_channel, msg); }
 
  private:
@@ -32,17 +38,22 @@ class LcmRigPort final : public RigPort {
   lcm::LCM& lcm_;
   LinkConfig link_;
   std::optional<heave::auth::Key> key_;
+  LinkWatch* watch_;
 };
 
 struct LcmRunResult {
-  bool ok = false;  // ended Done (budget, convergence, Ctrl-C), not Failed
+  bool ok = false;           // ended Done (budget, convergence, Ctrl-C), not Failed
+  bool interrupted = false;  // ended by `interrupted` (SIGINT/SIGTERM): the rig was stopped, the run flushed
   std::string outcome;
   long malformed_messages = 0;  // HEAVE_TRIAL/HEAVE_STATUS that did not decode
 };
 
-// Opens LCM at `url` (throws std::runtime_error naming it when it cannot) and loads link.key_file
-// when set (throws heave::auth::AuthError: missing, group/other-readable, not hex), runs `session` until it
-// finishes. `interrupted` is polled: when it becomes true the session stops the rig cleanly.
+// Opens LCM at `url` (throws heave::Error naming it when it cannot) and loads link.key_file when
+// set (throws heave::auth::AuthError: missing, group/other-readable, not hex), runs `session` until
+// it finishes. `interrupted` is polled: when it becomes true the session stops the rig cleanly (a
+// signal that interrupts LCM's wait is not an error). The run fails, after stopping the rig, when
+// the rig reports policies of this run that this host never sent (LinkWatch) or when the run
+// directory cannot be written (disk full: RunDirError; the log keeps every record written before).
 // `make_session` is called once LCM is up, with the port to publish on.
 LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
                           const std::function<std::unique_ptr<Session>(RigPort&)>& make_session,

@@ -6,6 +6,8 @@
 //   trials.csv       one row per trial the learner was told, with the learner's mean after it
 //   session.log      plain-text notes: gaps, faults, late policies, resume points
 //   checkpoint.toml  session + learner state after the last trial, written tmp + fsync + rename
+//   finished.toml    written when the run ended on its budget or convergence (not Ctrl-C, not a
+//                    failure): --resume says so instead of moving the rig; --flaps N extends it
 // A trial is written to the event log and fsync'ed before the learner sees it, so a crash can
 // lose nothing the rig reported to us; resume() replays what the checkpoint had not absorbed.
 #pragma once
@@ -23,6 +25,7 @@
 #include "heave/command_t.hpp"
 #include "heave/common/error.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/session/config.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
@@ -50,6 +53,7 @@ struct LogChannels {
   std::string command = "HEAVE_COMMAND";
   std::string trial = "HEAVE_TRIAL";
   std::string status = "HEAVE_STATUS";
+  std::string raw = "HEAVE_RAW";
 };
 
 // Sizes of the CSV files at a checkpoint: resume truncates to them so replayed trials are not
@@ -57,12 +61,21 @@ struct LogChannels {
 struct CsvMarks {
   std::uint64_t flaps_bytes = 0;
   std::uint64_t trials_bytes = 0;
+  std::uint64_t log_bytes = 0;  // events.lcmlog's length: resume reads only what follows
+};
+
+// Why and after how many flaps a run ended by itself (finished.toml).
+struct FinishedMark {
+  std::string outcome;
+  std::int64_t flaps = 0;
 };
 
 class RunDirectory {
  public:
-  // Creates `dir` (it must not exist, or be empty) and writes config.toml.
+  // Creates `dir` (it must not exist, be empty, or hold a run that never started) and writes config.toml.
   static std::unique_ptr<RunDirectory> create(const std::filesystem::path& dir, const LearnConfig& config);
+  // A run directory whose run never sent a policy (a start that failed): config.toml, no checkpoint.
+  static bool never_started(const std::filesystem::path& dir);
   // Opens an existing run for --resume: reads config.toml, drops a torn record at the log's tail.
   static std::unique_ptr<RunDirectory> open_existing(const std::filesystem::path& dir);
   ~RunDirectory();
@@ -80,6 +93,8 @@ class RunDirectory {
   void log_command(const heave::command_t& m);
   void log_status(const heave::status_t& m);
   void log_trial(const heave::trial_t& m);
+  // One 1 kHz sample: buffered, on disk with the next trial's fsync (a crash loses at most a period).
+  void log_raw(const heave::raw_sample_t& m);
 
   void append_flap_row(const std::string& csv_row);
   void append_trial_row(const std::string& csv_row);
@@ -88,12 +103,22 @@ class RunDirectory {
   CsvMarks csv_marks() const;
   void truncate_csv(const CsvMarks& marks);
 
+  // The end of a run (docs/design.md §6.3): finished.toml, read back by --resume; a new budget
+  // (--resume --flaps N) rewrites config.toml's stop.max_flaps and removes the mark.
+  void mark_finished(const FinishedMark& mark);
+  std::optional<FinishedMark> finished() const;
+  void extend_budget(int max_flaps);
+  // Flaps of the budget run so far, from the checkpoint's [session] flaps (0 without a checkpoint).
+  std::int64_t checkpoint_flaps() const;
+
   // Atomic checkpoint: write checkpoint.toml.tmp, fsync it, rename over checkpoint.toml, fsync dir.
   void write_checkpoint(const std::string& toml_text);
   std::optional<std::string> read_checkpoint() const;
 
-  // Every complete event in events.lcmlog, in order.
-  static std::vector<LoggedEvent> read_log(const std::filesystem::path& log_path, const LogChannels& ch = {});
+  // Every complete event in events.lcmlog from byte `from` on (an earlier CsvMarks::log_bytes), in
+  // order. Raw samples are skipped (not decoded, not returned): they are most of a long log.
+  static std::vector<LoggedEvent> read_log(const std::filesystem::path& log_path, const LogChannels& ch = {},
+                                           std::uint64_t from = 0);
 
   static constexpr const char* kConfigFile = "config.toml";
   static constexpr const char* kLogFile = "events.lcmlog";
@@ -101,6 +126,7 @@ class RunDirectory {
   static constexpr const char* kTrialsCsv = "trials.csv";
   static constexpr const char* kNotesFile = "session.log";
   static constexpr const char* kCheckpointFile = "checkpoint.toml";
+  static constexpr const char* kFinishedFile = "finished.toml";
 
   static const char* flaps_csv_header();
   static const char* trials_csv_header();
@@ -109,6 +135,7 @@ class RunDirectory {
   RunDirectory(std::filesystem::path dir, LearnConfig config);
   void open_files(bool fresh);
   void write_event(const std::string& channel, const void* data, int size, bool sync);
+  void write_atomically(const std::filesystem::path& dst, const std::string& text) const;  // tmp, fsync, rename
 
   std::filesystem::path dir_;
   LearnConfig config_;

@@ -31,7 +31,9 @@
 #include "heave/command_t.hpp"
 #include "heave/learning/weight_perturbation.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/session/config.hpp"
+#include "heave/session/raw_log.hpp"
 #include "heave/session/run_directory.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
@@ -68,6 +70,8 @@ class SessionObserver {
   virtual ~SessionObserver() = default;
   virtual void on_progress(const Progress& /*p*/) {}
   virtual void on_note(const std::string& /*text*/) {}  // faults, gaps, state changes
+  // After each trial told to the learner: its number (1-based, over the whole run) and reward.
+  virtual void on_trial(std::int64_t /*trial*/, double /*reward*/) {}
 };
 
 class Session {
@@ -84,8 +88,9 @@ class Session {
   void start(double now_s);  // begin bringing the rig up
   void on_status(const heave::status_t& msg, double now_s);
   void on_trial(const heave::trial_t& msg, double now_s);
-  void poll(double now_s);                    // heartbeats and timeouts; call at least every heartbeat_s
-  void request_stop(const std::string& why);  // Ctrl-C: finish cleanly
+  void on_raw(const heave::raw_sample_t& msg);  // logged per config.log (raw_log.hpp)
+  void poll(double now_s);                      // heartbeats and timeouts; call at least every heartbeat_s
+  void request_stop(const std::string& why);    // Ctrl-C: finish cleanly
 
   Phase phase() const { return phase_; }
   bool finished() const { return phase_ == Phase::Done || phase_ == Phase::Failed; }
@@ -94,8 +99,12 @@ class Session {
   const heave::learning::WeightPerturbation& learner() const { return *learner_; }
   std::int64_t run_id() const { return run_id_; }
   Waveform mean_waveform() const;  // the learner's mean as a waveform at the run's T and A
-  const std::vector<double>& trial_rewards() const { return trial_rewards_; }  // every trial, in order
-  std::int64_t gaps() const { return gaps_; }                                  // rig trial indices that never arrived
+  // The last trials' rewards, oldest first: at most recent_capacity() of them. The whole history
+  // is in trials.csv; the session keeps only what the moving average and the convergence test read,
+  // so its state (and the checkpoint) has one size however long the run (docs/design.md §6.3).
+  const std::deque<double>& recent_rewards() const { return recent_rewards_; }
+  std::size_t recent_capacity() const;
+  std::int64_t gaps() const { return gaps_; }        // rig trial indices that never arrived
   std::int64_t skipped() const { return skipped_; }  // candidates sent that never ran (or whose flaps were lost)
   std::int64_t host_rejected() const { return host_rejected_; }  // draws beyond the limits, drawn again
 
@@ -110,6 +119,7 @@ class Session {
     int counted = 0;  // flaps counted into its trial
     double sum_w = 0.0, sum_wr = 0.0;
     bool sent = false, told = false;
+    double sent_s = 0.0;  // when it was last sent (host clock; not checkpointed: resume re-sends)
   };
 
   void set_phase(Phase p, const std::string& why);
@@ -134,12 +144,16 @@ class Session {
   CandidateIt forget(CandidateIt it);  // erase; an untold one is withdrawn from the learner
   void forget_all();
   void check_stop();
+  void resend_lost_policy(const heave::status_t& s, double now_s);  // session_flow.cpp
+  double moving_average() const;                                    // of the last kAverageWindow trials' rewards
   void begin_stop(const std::string& why, double now_s);
   void checkpoint();
   std::string save_state() const;
   void restore_state(const std::string& text);
   void flap_row(const heave::trial_t& msg, FlapUse use, double weight);
   std::int64_t executing_seq() const;
+
+  static constexpr std::size_t kAverageWindow = 50;  // trials in Progress::moving_average
 
   LearnConfig config_;
   RunDirectory* dir_;
@@ -163,6 +177,7 @@ class Session {
   std::int64_t last_flap_seq_ = -1;
   bool late_hold_ = false;
   std::int8_t rig_state_ = -1;
+  std::string last_fault_;  // the last FAULT/ESTOP status's "FAULT code N: message", for the notes
   int fault_clears_ = 0;
   bool stop_requested_ = false;
   bool start_sent_ = false;
@@ -170,8 +185,9 @@ class Session {
   double phase_since_s_ = 0.0, last_status_s_ = 0.0, last_flap_s_ = 0.0, last_heartbeat_s_ = -1e9;
   double now_s_ = 0.0;
   Progress progress_;
-  std::vector<double> trial_rewards_;
-  std::deque<double> window_;
+  std::deque<double> recent_rewards_;
+  RawLogFilter raw_filter_;
+  std::optional<std::int64_t> log_mark_;  // events.lcmlog bytes at the restored checkpoint
   double best_reward_ = 0.0;
   double convergence_ref_ = 0.0;
   std::int64_t convergence_ref_trial_ = 0;

@@ -1,0 +1,102 @@
+// RawLogFilter: the 1 kHz samples a run keeps (docs/design.md §6.3).
+#include "heave/session/raw_log.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "heave/policy_t.hpp"
+#include "heave/session/session.hpp"
+#include "heave/status_t.hpp"
+#include "heave/trial_t.hpp"
+
+namespace heave::session {
+
+bool RawLogFilter::keep_period() const {
+  if (periods_since_start_ <= config_.raw_after_start_flaps) return true;
+  return config_.raw_every_flaps > 0 && periods_ % config_.raw_every_flaps == 0;
+}
+
+bool RawLogFilter::keep(const heave::raw_sample_t& sample) {
+  if (!config_.raw) return false;
+  const bool running = sample.state == heave::status_t::RUNNING;
+  // Outside RUNNING (idle, centering, ready, stopping): the spin-up's lead-in, kept when the first
+  // periods after START are; a new START restarts that count.
+  if (!running) {
+    was_running_ = false;
+    periods_since_start_ = 0;
+    keeping_ = false;
+    // A long stretch outside RUNNING (paused on a fault, say) keeps only its first minute.
+    ++ticks_outside_;
+    const bool kept = config_.raw_after_start_flaps > 0 && ticks_outside_ <= kMaxTicksOutsideRunning;
+    kept_ += kept ? 1 : 0;
+    return kept;
+  }
+  ticks_outside_ = 0;
+  bool kept = keeping_;
+  if (sample.phase_s == 0.0) {  // a boundary: it closes the kept period (if any) and opens the next
+    ++periods_;
+    ++periods_since_start_;
+    keeping_ = keep_period();
+    kept = kept || keeping_;
+  } else if (!was_running_) {  // RUNNING without a boundary yet (a sample lost): like the lead-in
+    kept = config_.raw_after_start_flaps > 0;
+  }
+  was_running_ = true;
+  kept_ += kept ? 1 : 0;
+  return kept;
+}
+
+namespace {
+
+constexpr double kTicksPerSecond = 1000.0;   // the rig's control rate (docs/design.md §4)
+constexpr double kLogRecordHeader_B = 28.0;  // LCM log event: sync, number, time, two lengths
+constexpr double kFlapsCsvRow_B = 130.0;     // measured rows of flaps.csv and trials.csv
+constexpr double kTrialsCsvRow_B = 230.0;
+constexpr double kBytesMargin = 1.1;  // warn 10 % before the estimate would fill the disk
+
+template <typename Msg>
+double record_bytes(const Msg& m, const std::string& channel) {
+  return kLogRecordHeader_B + static_cast<double>(channel.size()) + static_cast<double>(m.getEncodedSize());
+}
+
+}  // namespace
+
+double expected_log_bytes(const LearnConfig& c, std::int64_t flaps) {
+  heave::policy_t policy{};
+  policy.num_params = 5;
+  policy.params.assign(5, 0.0);
+  const double per_flap = record_bytes(heave::trial_t{}, c.link.trial_channel) +
+                          record_bytes(policy, c.link.policy_channel) + kFlapsCsvRow_B + kTrialsCsvRow_B;
+  double raw_periods = 0.0;
+  if (c.log.raw) {
+    const double every = c.log.raw_every_flaps > 0 ? 1.0 / c.log.raw_every_flaps : 0.0;
+    raw_periods = static_cast<double>(flaps) * every + std::min<double>(c.log.raw_after_start_flaps, flaps);
+  }
+  const double raw_bytes =
+      raw_periods * c.policy.period_s * kTicksPerSecond * record_bytes(heave::raw_sample_t{}, c.link.raw_channel);
+  return per_flap * static_cast<double>(flaps) + raw_bytes;
+}
+
+std::optional<std::string> disk_space_warning(const std::filesystem::path& dir, const LearnConfig& config,
+                                              std::int64_t flaps) {
+  std::error_code ec;
+  const auto space = std::filesystem::space(dir, ec);
+  if (ec) return "warning: cannot tell the free space under " + dir.string() + ": " + ec.message();
+  const double need = kBytesMargin * expected_log_bytes(config, flaps);
+  if (static_cast<double>(space.available) >= need) return std::nullopt;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "warning: %lld more flaps need about %.0f MB of logs but %s has %.0f MB free; the run will "
+                "stop when the disk is full (free space, fewer flaps, or keep fewer raw samples: [log] "
+                "raw_every_flaps)",
+                static_cast<long long>(flaps), need / 1e6, dir.string().c_str(),
+                static_cast<double>(space.available) / 1e6);
+  return std::string(buf);
+}
+
+// The session's side: a kept sample goes to the event log (none without a run directory).
+void Session::on_raw(const heave::raw_sample_t& msg) {
+  if (dir_ && raw_filter_.keep(msg)) dir_->log_raw(msg);
+}
+
+}  // namespace heave::session
