@@ -111,6 +111,9 @@ int run(const Args& a) {
     std::cerr << "heave-rig: lockstep step (tick + the devices' answer) p50 " << it.p50_us << " us, p99 " << it.p99_us
               << " us, max " << it.max_us << " us\n";
   }
+  if (const TimingSummary rx = loop.rx_to_tick_total(); rx.count > 0)
+    std::cerr << "heave-rig: receive-to-tick latency (SO_TIMESTAMP to the tick) p50 " << rx.p50_us << " us, p99 "
+              << rx.p99_us << " us, max " << rx.max_us << " us over " << rx.count << " ticks\n";
   std::cerr << "heave-rig: stopped after " << core.ticks() << " ticks, drive "
             << (core.drive_disabled() ? "disabled" : "ENABLED") << (safe ? "" : " (safe stop timed out)") << "\n";
   // One exit-code table for all three programs (heave/common/exit_code.hpp).

@@ -41,6 +41,8 @@ if [[ $MODE == full ]]; then
   expect "^watch_up exit 0 held CENTERING fault 0 " "vcan0 back up: the rig did not leave FAULT for CENTERING"
   expect "^watch_busoff exit 0 held FAULT fault 10 " "a bus-off error frame did not fault the rig with CAN_BUS_OFF"
   expect "^rig exit 0 .*drive disabled" "heave-rig did not stop with its drive disabled"
+  expect "^rig_rx_to_tick receive-to-tick latency .* over [1-9][0-9]* ticks" \
+    "heave-rig measured no receive-to-tick latency from SO_TIMESTAMP"
 fi
 expect "^sim exit 0" "heave-sim did not stop cleanly"
 expect "^soak exit 0" "the realtime jitter soak failed (soak.err)"
@@ -69,6 +71,7 @@ if [[ $MODE == full ]]; then
   echo "link up:         $(field watch_up); $(field learn_fault_clears) CLEAR_FAULTs sent"
   echo "error frame:     $(field watch_busoff)"
   echo "rig:             $(field rig_lockstep)"
+  echo "receive-to-tick: $(field rig_rx_to_tick) (heave-rig, SO_TIMESTAMP of the newest frame to the tick)"
 fi
 echo "candump:         $(grep '^candump: .* frames, ' "$OUT/dbc.log" 2>/dev/null | sed 's/^candump: //')"
 echo "frame sizes:     $(sed -n 's/^monitor: kernel sizes: //p' "$R")"

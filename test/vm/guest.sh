@@ -151,6 +151,7 @@ busoff_phase() {
   stop rig
   result "rig exit $EXIT_CODE $(grep 'stopped after' rig.log)"
   result "rig_lockstep $(grep 'lockstep step' rig.log | sed 's/heave-rig: //')"
+  result "rig_rx_to_tick $(grep 'receive-to-tick' rig.log | sed 's/heave-rig: //')"
 }
 
 "$HEAVE" keygen --out "$KEY" > keygen.log 2>&1 || result "heave keygen failed"

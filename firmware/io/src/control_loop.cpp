@@ -157,6 +157,7 @@ void ControlLoop::tick_and_send() noexcept {
   // second look would only cost a system call (a tenth of a lockstep tick).
   if (!answers_drained_) drain_bus(now_us);
   answers_drained_ = false;
+  record_rx_latency();
   FrameOutbox out;
   core_.tick(now_us, out);
   bus_.send_many(out.begin(), out.count);  // SYNC + drive command in one burst
@@ -187,6 +188,14 @@ void ControlLoop::step() noexcept {
   await_answers();
   // Lockstep has no deadline: record the iteration time (tick plus the devices' answer) only.
   if (opt_.clock == ClockMode::Lockstep) record(0.0, static_cast<double>(mono_ns() - t0) / 1000.0);
+}
+
+// Both clocks are CLOCK_REALTIME; one sample per tick that has a frame it did not count yet.
+void ControlLoop::record_rx_latency() noexcept {
+  const std::int64_t rx_us = bus_.last_rx_time_us();
+  if (rx_us <= 0 || rx_us == last_rx_us_) return;
+  last_rx_us_ = rx_us;
+  rx_to_tick_.add(static_cast<double>(heave::clock::wall_us() - rx_us));
 }
 
 void ControlLoop::record(double wake_us, double compute_us) noexcept {

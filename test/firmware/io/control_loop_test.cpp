@@ -10,6 +10,7 @@
 
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_frames.hpp"
+#include "heave/common/clock.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/io/wakeup.hpp"
@@ -108,6 +109,46 @@ TEST(ControlLoop, LockstepWithAnsweringDevicesLosesNoSamples) {
   EXPECT_EQ(st.lost_samples, 0);
   EXPECT_EQ(loop.sim_time_us(), 300 * 1000) << "lockstep time is simulated: one tick period per step";
   EXPECT_EQ(loop.compute_total().count, 300);
+}
+
+// A bus that stamps every received frame as if the kernel had seen it 300 µs earlier (SO_TIMESTAMP
+// on socketcan; the in-process bus has none).
+class StampedBus final : public heave::can::Bus {
+ public:
+  explicit StampedBus(heave::can::Bus& inner) : inner_(inner) {}
+  bool send(const can_frame& f) noexcept override { return inner_.send(f); }
+  bool receive(can_frame& f) noexcept override {
+    if (!inner_.receive(f)) return false;
+    rx_us_ = heave::clock::wall_us() - kAge_us;
+    return true;
+  }
+  bool wait_readable(std::chrono::microseconds t) noexcept override { return inner_.wait_readable(t); }
+  const heave::can::BusStats& stats() const noexcept override { return inner_.stats(); }
+  std::string uri() const override { return inner_.uri(); }
+  std::int64_t last_rx_time_us() const noexcept override { return rx_us_; }
+  static constexpr std::int64_t kAge_us = 300;
+
+ private:
+  heave::can::Bus& inner_;
+  std::int64_t rx_us_ = 0;
+};
+
+TEST(ControlLoop, MeasuresReceiveToTickFromTheKernelsTimestamps) {
+  const std::string uri = unique_bus("stamped");
+  RigCore core{RigConfig{}};
+  auto inner = heave::can::open_bus(uri);
+  StampedBus bus(*inner);
+  EchoDevices devices(uri);
+  ControlLoop loop(core, bus, lockstep_options());
+  for (int i = 0; i < 200; ++i) loop.step();
+  const TimingSummary rx = loop.rx_to_tick_total();
+  // One sample per tick after the first (whose SYNC nobody had answered yet).
+  EXPECT_GE(rx.count, 190);
+  EXPECT_LE(rx.count, 200);
+  EXPECT_GE(rx.p50_us, StampedBus::kAge_us) << "at least the frames' age when the tick reads the clock";
+  ControlLoop plain(core, *inner, lockstep_options());
+  plain.step();
+  EXPECT_EQ(plain.rx_to_tick_total().count, 0) << "a bus without kernel timestamps records nothing";
 }
 
 bool readable(const Wakeup& w) {

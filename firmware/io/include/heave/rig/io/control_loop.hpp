@@ -93,6 +93,9 @@ class ControlLoop {
   // Whole-run summaries (read after run() returns).
   TimingSummary wake_latency_total() const noexcept { return wake_total_.summary(); }
   TimingSummary compute_total() const noexcept { return compute_total_.summary(); }
+  // Kernel receive time of the newest frame (SO_TIMESTAMP) to the tick that used it; empty on a
+  // backend without kernel timestamps (docs/heave-rig.md, "Running on a real CAN interface").
+  TimingSummary rx_to_tick_total() const noexcept { return rx_to_tick_.summary(); }
   std::int64_t deadline_misses() const noexcept { return misses_.load(std::memory_order_relaxed); }
   std::int64_t iterations() const noexcept { return iterations_; }
   std::int64_t sim_time_us() const noexcept { return sim_now_us_; }
@@ -102,6 +105,7 @@ class ControlLoop {
   void wait_for_answers() noexcept;
   void wait_for_policy(const std::atomic<bool>& stop) noexcept;
   void record(double wake_us, double compute_us) noexcept;
+  void record_rx_latency() noexcept;
   void wake_link() noexcept;
 
   RigCore& core_;
@@ -117,7 +121,8 @@ class ControlLoop {
   std::int64_t tick_period_ns_;
   int interval_ticks_;  // ticks per published timing interval
 
-  LatencyHistogram wake_interval_, compute_interval_, wake_total_, compute_total_;
+  LatencyHistogram wake_interval_, compute_interval_, wake_total_, compute_total_, rx_to_tick_;
+  std::int64_t last_rx_us_ = 0;  // the newest frame's kernel time already counted
   std::atomic<float> pub_wake_p50_{0}, pub_wake_p99_{0}, pub_wake_max_{0}, pub_compute_max_{0};
   std::atomic<std::int64_t> misses_{0};
 };
