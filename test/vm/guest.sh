@@ -19,7 +19,7 @@ SRC=$(cd "$(dirname "$0")/../.." && pwd)
 B=$HEAVE_BUILD OUT=$HEAVE_OUT FLAPS=$HEAVE_FLAPS MODE=${HEAVE_MODE:-full}
 SIM=$B/sim/heave-sim RIG=$B/firmware/heave-rig HEAVE=$B/host/heave
 PROBE=$B/test/e2e/heave_e2e_probe CANPROBE=$B/test/vm/vm_can_probe
-KEY=/tmp/heave.key   # the host link is signed, as on a rig (docs/hardening.md); tmpfs keeps mode 600
+KEY=/run/heave/heave.key  # the host link is signed, as on a rig (docs/hardening.md); tmpfs keeps mode 600
 declare -A PIDS=()
 
 uptime_s() { cut -d' ' -f1 /proc/uptime; }

@@ -29,10 +29,21 @@ ln -s /proc/self/fd /root/dev/fd  # udev would make these; bash's <(...) needs /
 ln -s /proc/self/fd/0 /root/dev/stdin
 ln -s /proc/self/fd/1 /root/dev/stdout
 ln -s /proc/self/fd/2 /root/dev/stderr
-for d in /tmp /run /var/tmp /dev/shm; do mount -t tmpfs tmpfs "/root$d"; done
+# Scratch space the read-only root lacks. /run always gets a tmpfs (the guest's key and HOME live
+# there); /tmp and /var/tmp only when no path the guest needs lies under them: a tree cloned under
+# /tmp (as CI may) must stay visible.
+mount -t tmpfs tmpfs /root/run
+mount -t tmpfs tmpfs /root/dev/shm
+for d in /tmp /var/tmp; do
+  case "$heave_guest:$heave_build:$heave_out" in
+    "$d"/* | *:"$d"/* ) echo "VM: $d left as the host's (the tree is under it)" ;;
+    *) mount -t tmpfs tmpfs "/root$d" ;;
+  esac
+done
+mkdir -p /root/run/heave
 if dmesg | grep -q "Hypervisor detected: KVM"; then echo "VM: accel kvm"; else echo "VM: accel tcg (emulated)"; fi
 echo "VM: root mounted after $(cut -d' ' -f1 /proc/uptime) s"
-chroot /root /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/tmp HEAVE_OUT="$heave_out" \
+chroot /root /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/run/heave TMPDIR=/run/heave HEAVE_OUT="$heave_out" \
   HEAVE_BUILD="$heave_build" HEAVE_FLAPS="$heave_flaps" HEAVE_MODE="$heave_mode" /bin/bash "$heave_guest"
 echo "VM: guest exited $?"
 sync
