@@ -97,7 +97,7 @@ def start_lockstep(args, run):
     time.sleep(1.0)
     rig = subprocess.Popen([os.path.join(args.bin, "firmware/heave-rig"), "--config", args.rig_config,
                             "--bus", bus, "--lcm-url", URL, "--clock", "lockstep", "--wait-policy",
-                            "--raw", "--no-mlock", "--key-file", key], stdout=logs["rig"], stderr=subprocess.STDOUT)
+                            "--no-mlock", "--key-file", key] + ([] if args.no_raw else ["--raw"]), stdout=logs["rig"], stderr=subprocess.STDOUT)
     time.sleep(1.0)
     learn = subprocess.Popen([os.path.join(args.bin, "host/heave"), "learn", "--config", args.learn_config,
                               "--lcm-url", URL, "--out", run,
@@ -141,6 +141,7 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     p.add_argument("--rig-config", default=os.path.join(here, "../../firmware/config/rig.toml"))
     p.add_argument("--learn-config", default=os.path.join(here, "../../host/config/learn.toml"))
+    p.add_argument("--no-raw", action="store_true", help="lockstep: the rig publishes no HEAVE_RAW")
     p.add_argument("--max-wall-s", type=float, default=0.0,
                    help="stop the run (SIGINT, a clean stop) after this long and report the blocks done")
     args = p.parse_args()
