@@ -47,7 +47,7 @@ start=$SECONDS
 # everything else of firmware/ and common/ runs here.
 qemu_stalls='^(SpscQueue\.TwoThreadsSeeEveryItemInOrder|TripleBuffer\.ReaderGetsNewestCompleteValues'
 qemu_stalls+='|ControlLoop\.LockstepWithAnsweringDevicesLosesNoSamples|ControlLoop\.LockstepTimeoutCountsLostSamplesAndFaults'
-qemu_stalls+='|ControlLoop\.StopRequestEndsInASafeStateWithTheDriveDisabled'
+qemu_stalls+='|ControlLoop\.StopRequestEndsInASafeStateWithTheDriveDisabled|ControlLoop\.MeasuresReceiveToTickFromTheKernelsTimestamps'
 qemu_stalls+='|ControlLoop\.WakesTheLinkOnceWhenTheRawQueueReachesAQuarter|Wakeup\.ANotifyFromAnotherThreadEndsAWait'
 qemu_stalls+='|LcmLinkThread\.SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce)$'
 echo "cross-test: not under qemu (a guest's pthread_create stalls there; run natively): $qemu_stalls"
