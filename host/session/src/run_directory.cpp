@@ -241,18 +241,7 @@ void RunDirectory::truncate_csv(const CsvMarks& marks) {
     fs::resize_file(dir_ / kTrialsCsv, marks.trials_bytes);
 }
 
-void RunDirectory::write_checkpoint(const std::string& text) {
-  const fs::path tmp = dir_ / (std::string(kCheckpointFile) + ".tmp");
-  const fs::path dst = dir_ / kCheckpointFile;
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) fail_errno("cannot write", tmp);
-  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool synced = std::fflush(f) == 0 && (!durable_ || ::fsync(::fileno(f)) == 0);
-  std::fclose(f);
-  if (!wrote || !synced) fail_errno("cannot write", tmp);
-  if (std::rename(tmp.c_str(), dst.c_str()) != 0) fail_errno("cannot rename the checkpoint into", dst);
-  if (durable_) fsync_dir(dir_);
-}
+void RunDirectory::write_checkpoint(const std::string& text) { write_atomically(dir_ / kCheckpointFile, text); }
 
 void RunDirectory::mark_finished(const FinishedMark& mark) {
   toml::table t{{"outcome", mark.outcome}, {"flaps", mark.flaps}};
