@@ -80,6 +80,8 @@ Key parse_key_hex(const std::string& text) {
     if (!std::isxdigit(static_cast<unsigned char>(text[i])))
       throw AuthError("key is not hex: character " + std::to_string(i - b + 1) +
                       " is not 0-9/a-f (write the key as hex digits, e.g. openssl rand -hex 32)");
+  // An empty answer (e.g. ssh printed nothing) is no key; say so before decoding zero bytes.
+  if (digits == 0) throw AuthError("key is empty (write it as hex digits: heave keygen, or openssl rand -hex 32)");
   if (digits % 2 != 0) throw AuthError("key has an odd number of hex digits (" + std::to_string(digits) + ")");
   std::vector<std::uint8_t> bytes(digits / 2);
   std::size_t n = 0;

@@ -72,6 +72,7 @@ TEST(KeyParse, AcceptsHexWithSurroundingWhitespaceOnly) {
   EXPECT_NE(error_of([] { parse_key_hex(kHexKey.substr(1)); }).find("odd number"), std::string::npos);
   EXPECT_NE(error_of([] { parse_key_hex("0011"); }).find("2 bytes"), std::string::npos);
   EXPECT_NE(error_of([] { parse_key_hex(std::string(130, 'a')); }).find("65 bytes"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_key_hex(" \n"); }).find("key is empty"), std::string::npos);
 }
 
 TEST(KeyParse, ErrorsNeverEchoTheKey) {
