@@ -1,5 +1,10 @@
 file(GLOB HEAVE_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/heave/*.lcm)
 heave_lcm_generate(TARGET heave_lcmtypes PACKAGE heave LCM_FILES ${HEAVE_LCM_FILES})
+# lcm-gen's code for a struct holding another (raw_batch_t's raw_sample_t) compares a void* with a
+# function pointer, which -Wpedantic -Werror refuses: its headers are the library's, not ours, so
+# they are included as system headers (no warnings, no clang-tidy findings in them).
+set_property(TARGET heave_lcmtypes APPEND PROPERTY INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+                                                   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # lcm-spy and lcm-logplayer-gui that know our messages (docs/monitor.md §5): heave_lcmtypes.jar from
 # lcm-gen --java, built when Debian's liblcm-java (lcm.jar) and a JDK are there (scripts/setup.sh

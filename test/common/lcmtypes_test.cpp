@@ -4,6 +4,7 @@
 
 #include "heave/command_t.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/raw_sample_t.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
@@ -99,9 +100,30 @@ TEST(LcmTypes, CommandTrialStatusRawRoundTrip) {
   expect_rejects_corruption(r);
 }
 
+// HEAVE_RAW's type: n samples, in order, and nothing of samples beyond n on the wire (the rig
+// keeps a batch of 16 slots and sends only the n it filled).
+TEST(LcmTypes, RawBatchRoundTripAndEncodesOnlyItsNSamples) {
+  heave::raw_batch_t b{};
+  b.utime = 1700000000000003;
+  b.samples.resize(heave::raw_batch_t::MAX_SAMPLES);
+  for (std::size_t i = 0; i < b.samples.size(); ++i) b.samples[i].tick = 100 + static_cast<std::int64_t>(i);
+  b.n = 3;
+  const auto buf = encode(b);
+  EXPECT_EQ(buf.size(), 8u + 8u + 2u + 3u * 89u);
+  heave::raw_batch_t out;
+  ASSERT_EQ(out.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  EXPECT_EQ(out.utime, b.utime);
+  ASSERT_EQ(out.n, 3);
+  ASSERT_EQ(out.samples.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(out.samples[static_cast<std::size_t>(i)].tick, 100 + i);
+  b.samples.resize(3);
+  expect_rejects_corruption(b);
+}
+
 TEST(LcmTypes, FingerprintsDifferPerType) {
   EXPECT_NE(heave::policy_t::getHash(), heave::command_t::getHash());
   EXPECT_NE(heave::trial_t::getHash(), heave::status_t::getHash());
+  EXPECT_NE(heave::raw_batch_t::getHash(), heave::raw_sample_t::getHash()) << "a lone sample is not a batch";
 }
 
 }  // namespace

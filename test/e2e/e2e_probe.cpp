@@ -238,8 +238,12 @@ int forge(const std::string& url, std::int64_t seq_offset, double timeout_s) {
   host.until(
       [&] {
         const status_t& s = host.status();
-        taken = s.pending_seq == seq || s.policy_seq == seq;
-        refused = s.rejection.find("seq " + std::to_string(seq)) != std::string::npos;
+        // The status' rejection field also carries the rig's notes on policies it accepted ("policy
+        // seq N accepted; gap: ..."), which may be all a status shows of a policy the host replaced.
+        const bool named = s.rejection.find("seq " + std::to_string(seq) + " ") != std::string::npos;
+        const bool noted_accepted = named && s.rejection.find(" accepted") != std::string::npos;
+        taken = s.pending_seq == seq || s.policy_seq == seq || noted_accepted;
+        refused = named && !noted_accepted;
         return taken || refused;
       },
       timeout_s, "the rig's answer to the forged policy");

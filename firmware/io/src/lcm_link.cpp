@@ -16,6 +16,7 @@
 #include "heave/common/error.hpp"
 #include "heave/common/lcm_subscribe.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/raw_sample_t.hpp"
 #include "heave/rig/rig_core.hpp"
 #include "heave/trial_t.hpp"
@@ -111,6 +112,10 @@ LcmLink::LcmLink(RigCore& core, LcmLinkOptions options, StatusDecorator decorate
                                 ") needs a key: the guard checks signed messages only");
   guard_ = std::move(opt_.replay_guard);  // the link owns it from here (LCM thread only)
   opt_.replay_guard = ReplayGuard();
+  raw_batch_.samples.resize(kRawSamplesPerBatch);
+  raw_batch_.n = kRawSamplesPerBatch;
+  raw_bytes_.resize(static_cast<std::size_t>(raw_batch_.getEncodedSize()));  // the largest batch
+  raw_batch_.n = 0;
   lcm_ = std::make_unique<lcm::LCM>(opt_.url);
   if (!lcm_->good())
     throw heave::Error("LCM link: cannot open LCM at \"" + opt_.url + "\" (is the URL well formed, e.g. " +
@@ -278,22 +283,39 @@ LinkDecision LcmLink::receive_command(const void* data, std::size_t size) {
   return LinkDecision{true, ""};
 }
 
+// Drains both queues on every pass (docs/design.md §4.3). Raw samples are popped straight into the
+// batch's slots and sent kRawSamplesPerBatch at a time, oldest first; what is left at the end goes
+// out as a partial batch, so a sample waits at most until the next pass, never for a full batch.
 void LcmLink::publish_pending() {
   heave::trial_t trial;
-  std::uint64_t trials = 0, raws = 0;
+  std::uint64_t trials = 0;
   while (core_.pop_trial(trial)) {
     lcm_->publish(opt_.trial_channel, &trial);
     ++trials;
   }
-  heave::raw_sample_t raw;
-  while (core_.pop_raw(raw)) {  // always drained so the queue never fills; published on request
-    if (!opt_.publish_raw) continue;
-    lcm_->publish(opt_.raw_channel, &raw);
-    ++raws;
+  {
+    std::lock_guard lock(mutex_);
+    counters_.trials_published += trials;
   }
-  std::lock_guard lock(mutex_);
-  counters_.trials_published += trials;
-  counters_.raw_published += raws;
+  raw_batch_.n = 0;
+  while (core_.pop_raw(raw_batch_.samples[static_cast<std::size_t>(raw_batch_.n)])) {
+    if (!opt_.publish_raw) continue;  // always drained so the queue never fills; sent on request
+    if (++raw_batch_.n == kRawSamplesPerBatch) publish_raw_batch();
+  }
+  if (raw_batch_.n > 0) publish_raw_batch();
+}
+
+void LcmLink::publish_raw_batch() {
+  raw_batch_.utime = wall_us();
+  const int size = raw_batch_.getEncodedSize();
+  raw_batch_.encode(raw_bytes_.data(), 0, size);  // size <= raw_bytes_.size(): n <= kRawSamplesPerBatch
+  lcm_->publish(opt_.raw_channel, raw_bytes_.data(), static_cast<unsigned>(size));
+  {
+    std::lock_guard lock(mutex_);
+    counters_.raw_published += static_cast<std::uint64_t>(raw_batch_.n);
+    ++counters_.raw_batches_published;
+  }
+  raw_batch_.n = 0;
 }
 
 void LcmLink::publish_status() {

@@ -6,15 +6,16 @@
 
 #include "heave/common/clock.hpp"
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/raw_batch_t.hpp"
 
 namespace heave::monitor::detail {
 namespace {
 
 constexpr int kLcmWaitMs = 100;                     // how soon the LCM thread sees stop()
 constexpr std::chrono::milliseconds kLogPoll{250};  // how often a followed log is reread
-// HEAVE_RAW comes at 1 kHz (in lockstep in bursts many times that): the kernel's default socket
-// buffer (~200 KB) overflows within a period and most samples of the measured z are lost. 2 MB
-// holds a few periods; the kernel caps it at net.core.rmem_max.
+// HEAVE_RAW carries 1 kHz of samples (in lockstep in bursts many times that), 16 to a datagram: the
+// kernel's default socket buffer (~200 KB) holds about a second of it, too little for a lockstep
+// burst while the page is being served. 2 MB holds many; the kernel caps it at net.core.rmem_max.
 constexpr const char* kRecvBuffer = "recv_buf_size=2097152";
 
 // The URL with a larger receive buffer for udpm, unless it names one itself.
@@ -55,8 +56,8 @@ bool apply_message(UpdateHub& hub, const Channels& ch, const std::string& channe
     return apply_as<heave::policy_t>(hub, data, size,
                                      [&](MonitorState& s, const auto& m) { return s.on_policy(m, at_us); });
   if (channel == ch.raw)
-    return apply_as<heave::raw_sample_t>(hub, data, size,
-                                         [&](MonitorState& s, const auto& m) { return s.on_raw(m, at_us); });
+    return apply_as<heave::raw_batch_t>(hub, data, size,
+                                        [&](MonitorState& s, const auto& m) { return s.on_raw(m, at_us); });
   return true;  // another channel (a log's commands): not shown
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -324,6 +325,14 @@ std::vector<Update> MonitorState::on_raw(const heave::raw_sample_t& m, std::int6
   s.raw_z.push_back(m.z_m);
   s.raw_zref.push_back(m.z_ref_m);
   s.push_period_if_due(at_us, out);
+  return out;
+}
+
+std::vector<Update> MonitorState::on_raw(const heave::raw_batch_t& m, std::int64_t at_us) {
+  std::vector<Update> out;
+  const std::size_t count = std::min(m.samples.size(), static_cast<std::size_t>(std::max<int>(m.n, 0)));
+  for (std::size_t i = 0; i < count; ++i)
+    for (auto& u : on_raw(m.samples[i], at_us)) out.push_back(std::move(u));
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "heave/common/error.hpp"
 #include "heave/common/lcm_subscribe.hpp"
 #include "heave/common/messages.hpp"
+#include "heave/raw_batch_t.hpp"
 
 namespace heave::session {
 namespace {
@@ -43,9 +44,8 @@ class Handlers {
     guarded([&] { s_.on_status(m, mono_s()); });
   }
   void on_raw(const lcm::ReceiveBuffer* rb, const std::string& /*channel*/) {
-    heave::raw_sample_t m;
-    if (!decoded(m, rb) || detached_ || error_) return;
-    guarded([&] { s_.on_raw(m); });
+    if (!decoded(raw_, rb) || detached_ || error_) return;  // raw_: its vector's capacity is reused
+    guarded([&] { s_.on_raw(raw_); });
   }
   std::exception_ptr take_error() { return std::exchange(error_, nullptr); }
   const std::optional<std::string>& alarm() const { return alarm_; }
@@ -78,6 +78,7 @@ class Handlers {
   long& malformed_;
   std::exception_ptr error_;
   std::optional<std::string> alarm_;
+  heave::raw_batch_t raw_;
   bool detached_ = false;
   int rig_state_ = -1;
 };

@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/session/session.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
@@ -59,6 +61,16 @@ double record_bytes(const Msg& m, const std::string& channel) {
   return kLogRecordHeader_B + static_cast<double>(channel.size()) + static_cast<double>(m.getEncodedSize());
 }
 
+// A kept sample's share of the log: the rig sends full batches of MAX_SAMPLES but for one partial
+// batch per drain of its queue (every status period or sooner), and a kept run is logged as the
+// batches it came in, so full batches are the figure; the partial ones add about 1 % at 20 Hz.
+double raw_sample_bytes(const std::string& channel) {
+  heave::raw_batch_t full{};
+  full.n = heave::raw_batch_t::MAX_SAMPLES;
+  full.samples.resize(static_cast<std::size_t>(full.n));
+  return record_bytes(full, channel) / static_cast<double>(full.n);
+}
+
 }  // namespace
 
 double expected_log_bytes(const LearnConfig& c, std::int64_t flaps) {
@@ -72,8 +84,7 @@ double expected_log_bytes(const LearnConfig& c, std::int64_t flaps) {
     const double every = c.log.raw_every_flaps > 0 ? 1.0 / c.log.raw_every_flaps : 0.0;
     raw_periods = static_cast<double>(flaps) * every + std::min<double>(c.log.raw_after_start_flaps, flaps);
   }
-  const double raw_bytes =
-      raw_periods * c.policy.period_s * kTicksPerSecond * record_bytes(heave::raw_sample_t{}, c.link.raw_channel);
+  const double raw_bytes = raw_periods * c.policy.period_s * kTicksPerSecond * raw_sample_bytes(c.link.raw_channel);
   return per_flap * static_cast<double>(flaps) + raw_bytes;
 }
 
@@ -94,9 +105,25 @@ std::optional<std::string> disk_space_warning(const std::filesystem::path& dir, 
   return std::string(buf);
 }
 
-// The session's side: a kept sample goes to the event log (none without a run directory).
-void Session::on_raw(const heave::raw_sample_t& msg) {
-  if (dir_ && raw_filter_.keep(msg)) dir_->log_raw(msg);
+// The session's side: kept samples go to the event log (none without a run directory), one event
+// per run of consecutive kept samples of the batch, so an event always holds consecutive ticks.
+void Session::on_raw(const heave::raw_batch_t& msg) {
+  if (!dir_) return;
+  const auto flush = [&] {
+    raw_kept_.n = static_cast<std::int16_t>(raw_kept_.samples.size());
+    dir_->log_raw(raw_kept_);  // nothing when empty
+    raw_kept_.samples.clear();
+  };
+  raw_kept_.utime = msg.utime;
+  raw_kept_.samples.clear();
+  const std::size_t count = std::min(msg.samples.size(), static_cast<std::size_t>(std::max<int>(msg.n, 0)));
+  for (std::size_t i = 0; i < count; ++i) {
+    if (raw_filter_.keep(msg.samples[i]))
+      raw_kept_.samples.push_back(msg.samples[i]);
+    else
+      flush();
+  }
+  flush();
 }
 
 }  // namespace heave::session

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <sstream>
 
@@ -202,7 +203,8 @@ void RunDirectory::log_trial(const heave::trial_t& m) {
   if (!durable_) std::fflush(log_->getFilePtr());
 }
 
-void RunDirectory::log_raw(const heave::raw_sample_t& m) {
+void RunDirectory::log_raw(const heave::raw_batch_t& m) {
+  if (m.n <= 0) return;
   encode_to(m, buffer_);
   write_event(channels_.raw, buffer_.data(), static_cast<int>(buffer_.size()), false);
 }
@@ -328,6 +330,29 @@ std::vector<LoggedEvent> RunDirectory::read_log(const fs::path& log_path, const 
       ok = decode_into(*e, ev.status), ev.kind = LoggedEvent::Kind::Status;
     if (!ok) ev.kind = LoggedEvent::Kind::Other;
     out.push_back(std::move(ev));
+  }
+  return out;
+}
+
+std::vector<heave::raw_sample_t> RunDirectory::read_raw(const fs::path& log_path, const std::string& channel,
+                                                        long* malformed) {
+  std::vector<heave::raw_sample_t> out;
+  if (!fs::exists(log_path)) return out;
+  lcm::LogFile log(log_path.string(), "r");
+  if (!log.good()) fail_errno("cannot read the event log", log_path);
+  heave::raw_batch_t batch;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != channel) continue;
+    bool ok = false;
+    try {  // lcm-gen's decoder throws on a negative count
+      ok = decode_into(*e, batch);
+    } catch (const std::exception&) {
+    }
+    if (!ok) {
+      if (malformed) ++*malformed;
+      continue;
+    }
+    out.insert(out.end(), batch.samples.begin(), batch.samples.end());
   }
   return out;
 }

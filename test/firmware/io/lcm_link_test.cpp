@@ -1,4 +1,4 @@
-// LcmLink: raw decoding with reasons, hand-off to RigCore, status/trial publishing. Uses LCM's
+// LcmLink: raw decoding with reasons, hand-off to RigCore, status/trial/raw publishing. Uses LCM's
 // in-process provider memq:// (the real LCM library, no network).
 #include "heave/rig/io/lcm_link.hpp"
 
@@ -14,6 +14,8 @@
 #include "heave/command_t.hpp"
 #include "heave/common/lcm_subscribe.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
+#include "heave/raw_sample_t.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/rig_core.hpp"
 #include "heave/status_t.hpp"
@@ -200,6 +202,128 @@ TEST(LcmLinkThread, SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce) {
   link.stop();
   EXPECT_LT(Clock::now() - t0, std::chrono::seconds(20)) << "stop() waited out the status period";
   EXPECT_EQ(link.counters().status_published, 3u) << "stop() publishes a final status";
+}
+
+// Every HEAVE_RAW datagram as received: the decoded batch and its size on the wire.
+struct RawSink {
+  std::vector<heave::raw_batch_t> batches;
+  std::vector<std::size_t> sizes;
+  void on(const lcm::ReceiveBuffer* rb, const std::string&, const heave::raw_batch_t* b) {
+    batches.push_back(*b);
+    sizes.push_back(rb->data_size);
+  }
+};
+
+class LcmLinkRawTest : public ::testing::Test {
+ protected:
+  LcmLinkRawTest() : core_(RigConfig{}), link_(core_, options()) {
+    lcm::Subscription* sub = heave::lcm_subscribe<&RawSink::on>(link_.lcm(), "HEAVE_RAW", &sink_);
+    sub->setQueueCapacity(0);  // unbounded: memq would drop beyond LCM's default of 30 undelivered
+  }
+  static LcmLinkOptions options() {
+    LcmLinkOptions o;
+    o.url = "memq://";
+    o.publish_raw = true;
+    return o;
+  }
+  // n control ticks: RigConfig's default queues one raw sample per tick, whatever the devices do.
+  void ticks(int n) {
+    for (int i = 0; i < n; ++i) {
+      out_.clear();
+      core_.tick(t_us_, out_);
+      t_us_ += 1000;
+    }
+  }
+  // One pass of the link (one drain of the raw queue), then delivery of what it published.
+  void drain() {
+    link_.service(0);
+    while (link_.lcm().handleTimeout(0) > 0) {
+    }
+  }
+
+  RigCore core_;
+  LcmLink link_;
+  RawSink sink_;
+  FrameOutbox out_;
+  std::int64_t t_us_ = 1'000'000;
+};
+
+TEST_F(LcmLinkRawTest, PublishesTheTicksSamplesInOrderInBatchesOfSixteenAPartialOneEndingEachDrain) {
+  const int drains[] = {37, 1000, 16, 1};
+  std::size_t expected_batches = 0;
+  int samples = 0;
+  for (const int n : drains) {
+    ticks(n);
+    const std::size_t before = sink_.batches.size();
+    drain();
+    const std::size_t got = sink_.batches.size() - before;
+    ASSERT_EQ(got, static_cast<std::size_t>((n + kRawSamplesPerBatch - 1) / kRawSamplesPerBatch)) << n << " samples";
+    for (std::size_t i = before; i < sink_.batches.size(); ++i) {
+      const bool last = i + 1 == sink_.batches.size();
+      const int want = last ? n - kRawSamplesPerBatch * static_cast<int>(got - 1) : kRawSamplesPerBatch;
+      EXPECT_EQ(sink_.batches[i].n, want) << "batch " << i << ": only a drain's last batch is partial";
+    }
+    expected_batches += got;
+    samples += n;
+    EXPECT_EQ(core_.raw_waiting(), 0u);
+  }
+  std::vector<heave::raw_sample_t> all;
+  for (std::size_t i = 0; i < sink_.batches.size(); ++i) {
+    const heave::raw_batch_t& b = sink_.batches[i];
+    ASSERT_EQ(b.samples.size(), static_cast<std::size_t>(b.n));
+    EXPECT_GT(b.utime, 0) << "stamped when published";
+    EXPECT_EQ(sink_.sizes[i], static_cast<std::size_t>(b.getEncodedSize())) << "no padding on the wire";
+    all.insert(all.end(), b.samples.begin(), b.samples.end());
+  }
+  ASSERT_EQ(all.size(), static_cast<std::size_t>(samples)) << "none lost, none doubled";
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    ASSERT_EQ(all[i].tick, all[i - 1].tick + 1) << "sample " << i << " out of tick order";
+    ASSERT_EQ(all[i].utime, all[i - 1].utime + 1000) << i;
+  }
+  const auto c = link_.counters();
+  EXPECT_EQ(c.raw_published, static_cast<std::uint64_t>(samples)) << "raw_published counts samples";
+  EXPECT_EQ(c.raw_batches_published, expected_batches);
+  drain();
+  EXPECT_EQ(link_.counters().raw_batches_published, expected_batches) << "an empty drain sends no batch";
+}
+
+TEST(LcmLinkRaw, WithoutPublishRawTheQueueIsDrainedAndNothingIsSent) {
+  RigCore core{RigConfig{}};
+  LcmLinkOptions o;
+  o.url = "memq://";
+  LcmLink link(core, o);
+  RawSink sink;
+  heave::lcm_subscribe<&RawSink::on>(link.lcm(), "HEAVE_RAW", &sink);
+  FrameOutbox out;
+  for (int i = 0; i < 100; ++i) {
+    out.clear();
+    core.tick(1'000'000 + 1000 * i, out);
+  }
+  link.service(0);
+  while (link.lcm().handleTimeout(0) > 0) {
+  }
+  EXPECT_EQ(core.raw_waiting(), 0u) << "drained, so the tick's queue never fills";
+  EXPECT_TRUE(sink.batches.empty());
+  EXPECT_EQ(link.counters().raw_published, 0u);
+  EXPECT_EQ(link.counters().raw_batches_published, 0u);
+}
+
+// kRawSamplesPerBatch's reason, from the encoder's own sizes: a full batch on the default channel
+// fits one 1,500-byte Ethernet frame (IPv4 MTU) and one more sample would not.
+TEST(LcmLinkRaw, AFullBatchFitsOneEthernetFrame) {
+  constexpr int kMtu_B = 1500;        // Ethernet payload: the IPv4 packet
+  constexpr int kIpv4Udp_B = 20 + 8;  // IPv4 header without options, UDP header
+  const std::string channel = LcmLinkOptions{}.raw_channel;
+  const int lcm_header_B = 8 + static_cast<int>(channel.size()) + 1;  // "LC02" magic, seqno, channel, NUL
+  EXPECT_EQ(heave::raw_sample_t{}.getEncodedSize() - 8, 89) << "a sample inside a batch has no fingerprint";
+  heave::raw_batch_t b{};
+  b.n = kRawSamplesPerBatch;
+  b.samples.resize(static_cast<std::size_t>(b.n));
+  EXPECT_EQ(b.getEncodedSize(), 8 + 8 + 2 + 16 * 89);  // fingerprint, utime, n, samples
+  EXPECT_LE(kIpv4Udp_B + lcm_header_B + b.getEncodedSize(), kMtu_B);
+  b.n = kRawSamplesPerBatch + 1;
+  b.samples.resize(static_cast<std::size_t>(b.n));
+  EXPECT_GT(kIpv4Udp_B + lcm_header_B + b.getEncodedSize(), kMtu_B) << "16 is the most that fit";
 }
 
 TEST(LcmLinkOptionsCheck, BadUrlAndRateAreNamed) {

@@ -1,10 +1,14 @@
 // MonitorState: what the page is told, from messages alone (docs/monitor.md §2).
 #include "heave/monitor/monitor_state.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "heave/raw_batch_t.hpp"
 
 namespace heave::monitor {
 namespace {
@@ -131,6 +135,39 @@ TEST(MonitorState, AMeasuredPeriodClosesOnItsBoundarySample) {
   EXPECT_EQ(s.counts().periods, 2);
   EXPECT_EQ(json::parse(s.snapshot().json)["period"]["seq"], 3);
   EXPECT_NEAR(json::parse(s.snapshot().json)["period"]["phase_s"].back().get<double>(), 0.999, 1e-6);
+}
+
+// HEAVE_RAW comes as the rig's batches of 16: the page draws the same period as from the samples.
+TEST(MonitorState, BatchesOfSamplesDrawTheSamePeriodAsTheSamples) {
+  std::vector<heave::raw_sample_t> stream;
+  for (int k = 0; k < 1000; ++k) {
+    heave::raw_sample_t r{};
+    r.phase_s = 0.001 * k;
+    r.z_m = std::sin(2 * M_PI * 0.001 * k);
+    r.z_ref_m = r.z_m;
+    r.policy_seq = 2;
+    stream.push_back(r);
+  }
+  heave::raw_sample_t boundary{};
+  boundary.policy_seq = 3;
+  stream.push_back(boundary);  // closes seq 2's period
+  MonitorState one, batched;
+  std::vector<Update> from_samples, from_batches;
+  for (const auto& r : stream)
+    for (auto& u : one.on_raw(r, 10'000'000)) from_samples.push_back(u);
+  for (std::size_t i = 0; i < stream.size(); i += 16) {
+    heave::raw_batch_t b{};
+    b.samples.assign(stream.begin() + static_cast<std::ptrdiff_t>(i),
+                     stream.begin() + static_cast<std::ptrdiff_t>(std::min(stream.size(), i + 16)));
+    b.n = static_cast<std::int16_t>(b.samples.size());
+    for (auto& u : batched.on_raw(b, 10'000'000)) from_batches.push_back(u);
+  }
+  ASSERT_EQ(from_batches.size(), 1u);
+  ASSERT_EQ(from_samples.size(), 1u);
+  EXPECT_EQ(from_batches[0].event, "period");
+  EXPECT_EQ(from_batches[0].json, from_samples[0].json);
+  EXPECT_EQ(batched.counts().periods, 1);
+  EXPECT_EQ(json::parse(from_batches[0].json)["seq"], 2);
 }
 
 TEST(MonitorState, StateChangesFaultsAndRejectionsAreLoggedOnceEach) {

@@ -5,12 +5,15 @@
 #include <httplib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "heave/raw_batch_t.hpp"
 #include "heave/session/run_directory.hpp"
 
 namespace heave::monitor {
@@ -102,6 +105,45 @@ TEST(Monitor, ReplaysARunDirectoryAndFollowsItWhileItGrows) {
   EXPECT_EQ(m.clients_served(), 1);
   m.stop();
   rd.reset();
+  fs::remove_all(d);
+}
+
+// A run's HEAVE_RAW events (raw_batch_t, as heave learn logs them) replay into the measured period.
+TEST(Monitor, ReplaysTheMeasuredPeriodFromTheLoggedRawBatches) {
+  const fs::path d = fresh_dir("replay_raw");
+  heave::session::LearnConfig cfg;
+  auto rd = heave::session::RunDirectory::create(d, cfg);
+  log_flaps(*rd, 0, 4);  // policy seq 2 is known: its period closes the measured one
+  heave::raw_batch_t b{};
+  for (int k = 0; k <= 1000; ++k) {
+    heave::raw_sample_t r{};
+    r.tick = k;
+    r.phase_s = k == 1000 ? 0.0 : 0.001 * k;  // the last one is the next period's boundary
+    r.z_m = 0.05 * std::sin(2 * M_PI * r.phase_s);
+    r.z_ref_m = r.z_m;
+    r.policy_seq = k == 1000 ? 3 : 2;
+    b.samples.push_back(r);
+    if (b.samples.size() == 16 || k == 1000) {
+      b.n = static_cast<std::int16_t>(b.samples.size());
+      rd->log_raw(b);
+      b.samples.clear();
+    }
+  }
+  rd.reset();  // flushed: the raw events are buffered until a trial
+  MonitorOptions o;
+  o.run_dir = d;
+  o.listen = "127.0.0.1:0";
+  read_run_settings(d, o);
+  Monitor m(o);
+  httplib::Client c("127.0.0.1", m.port());
+  const json s = wait_state(c, [](const json& j) { return j["period"].is_object() && j["period"]["seq"] == 2; });
+  ASSERT_TRUE(s["period"].is_object()) << s.dump().substr(0, 200);
+  EXPECT_EQ(s["period"]["seq"], 2);
+  EXPECT_NEAR(s["period"]["phase_s"].back().get<double>(), 1.0, 1e-6);
+  double peak = 0;
+  for (const auto& z : s["period"]["z_m"]) peak = std::max(peak, std::abs(z.get<double>()));
+  EXPECT_NEAR(peak, 0.05, 0.05 * 0.01);
+  m.stop();
   fs::remove_all(d);
 }
 

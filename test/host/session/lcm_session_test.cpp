@@ -2,7 +2,8 @@
 // goes out on the configured policy/command channels, decoded, and its HMAC tag with a key
 // (docs/hardening.md). run_over_lcm: memq:// only delivers to the instance that published, and
 // run_over_lcm owns its instance, so the rig's side is played from an LCM log through the file://
-// provider (no network): statuses and trials reach the session, and a malformed one is counted.
+// provider (no network): statuses, trials and raw batches reach the session, and a malformed one is
+// counted.
 #include "heave/session/lcm_session.hpp"
 
 #include <signal.h>
@@ -22,6 +23,9 @@
 #include <gtest/gtest.h>
 
 #include "heave/common/lcm_subscribe.hpp"
+#include "heave/raw_batch_t.hpp"
+#include "heave/raw_sample_t.hpp"
+#include "heave/session/run_directory.hpp"
 
 namespace heave::session {
 namespace {
@@ -176,15 +180,33 @@ heave::status_t status(std::int8_t state, std::int64_t policy_seq, std::int64_t 
   return s;
 }
 
+// HEAVE_RAW during centering as heave-rig sends it: 40 samples in raw_batch_t of 16, 16 and 8; then
+// a lone raw_sample_t, what a rig from before batching sent.
+void write_raw(lcm::LogFile& log, const std::string& channel, std::int64_t& t) {
+  heave::raw_batch_t b{};
+  for (int k = 0; k < 40; ++k) {
+    heave::raw_sample_t r{};
+    r.tick = k, r.state = heave::status_t::CENTERING, r.phase_s = -1.0;
+    b.samples.push_back(r);
+    if (b.samples.size() == 16 || k == 39) {
+      b.n = static_cast<std::int16_t>(b.samples.size());
+      log_event(log, channel, b, t += 10);
+      b.samples.clear();
+    }
+  }
+  log_event(log, channel, heave::raw_sample_t{}, t += 10);
+}
+
 // The rig's half of a 4-flap run, as the session's bring-up expects it (session.hpp), plus one
-// undecodable HEAVE_TRIAL and one message on a channel nobody listens to.
-void write_rig_log(const fs::path& path, const std::vector<double>& rewards) {
+// undecodable HEAVE_TRIAL and one message on a channel nobody listens to; with_raw: write_raw's.
+void write_rig_log(const fs::path& path, const std::vector<double>& rewards, bool with_raw = false) {
   lcm::LogFile log(path.string(), "w");
   ASSERT_TRUE(log.good());
   using S = heave::status_t;
   std::int64_t t = 1000;
   const LinkConfig ch;
   log_event(log, ch.status_channel, status(S::IDLE, -1, -1), t += 10);
+  if (with_raw) write_raw(log, ch.raw_channel, t);
   log_event(log, ch.status_channel, status(S::READY, -1, -1), t += 10);  // centred: seq 1 goes out
   log_event(log, ch.status_channel, status(S::READY, -1, 1), t += 10);   // loaded: START
   log_event(log, ch.status_channel, status(S::RUNNING, 1, -1), t += 10);
@@ -221,6 +243,32 @@ TEST(RunOverLcm, StatusesAndTrialsReachTheSessionAndAMalformedOneIsCounted) {
   using C = heave::command_t;
   EXPECT_EQ(fwd.commands, (std::vector<std::int8_t>{C::CENTER, C::START, C::STOP}));
   EXPECT_EQ(fwd.policy_seqs, (std::vector<std::int64_t>{1, 2, 3, 4})) << "one period ahead, none past the budget";
+  fs::remove_all(d);
+}
+
+// HEAVE_RAW as heave-rig sends it (raw_batch_t, 16 samples at most) reaches the run directory's
+// log; a lone raw_sample_t on the channel (a rig from before batching) is malformed, not logged.
+TEST(RunOverLcm, RawBatchesReachTheRunDirectoryAndALoneSampleIsMalformed) {
+  const fs::path d = fresh_dir("raw");
+  write_rig_log(d / "rig.lcmlog", {1.25, 1.5, 1.75, 2.0}, /*with_raw=*/true);
+  const LearnConfig c = lcm_config(4);
+  auto dir = RunDirectory::create(d / "run", c);
+  dir->set_durable(false);
+  Forward fwd;
+  const auto make = [&](RigPort& port) {
+    fwd.to = &port;
+    return std::make_unique<Session>(c, dir.get(), fwd);
+  };
+  const std::atomic<bool> interrupted{false};
+  const LcmRunResult r = run_over_lcm("file://" + (d / "rig.lcmlog").string() + "?speed=0", c.link, make, interrupted);
+  EXPECT_TRUE(r.ok) << r.outcome;
+  EXPECT_EQ(r.malformed_messages, 2) << "the undecodable trial and the lone raw_sample_t";
+  dir.reset();
+  long malformed = 0;
+  const auto raw = RunDirectory::read_raw(d / "run" / RunDirectory::kLogFile, c.link.raw_channel, &malformed);
+  EXPECT_EQ(malformed, 0);
+  ASSERT_EQ(raw.size(), 40u);
+  for (std::size_t i = 0; i < raw.size(); ++i) EXPECT_EQ(raw[i].tick, static_cast<std::int64_t>(i));
   fs::remove_all(d);
 }
 

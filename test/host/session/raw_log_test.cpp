@@ -1,14 +1,19 @@
-// RawLogFilter and the log budget (docs/design.md §6.3): which 1 kHz samples a run keeps, and the
-// expected growth of a run directory against what a run really writes.
+// RawLogFilter and the log budget (docs/design.md §6.3): which 1 kHz samples a run keeps, how the
+// session logs them (raw_batch_t events), and the expected growth of a run directory against what
+// a run really writes.
 #include "heave/session/raw_log.hpp"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 
+#include "heave/raw_batch_t.hpp"
 #include "heave/status_t.hpp"
 
 #include "fake_rig.hpp"
@@ -105,6 +110,131 @@ TEST(RawLogFilter, OffKeepsNothingAndEveryOneKeepsEverything) {
   EXPECT_EQ(g.periods(), 5);
 }
 
+constexpr int kRigBatch = heave::raw_batch_t::MAX_SAMPLES;  // what heave-rig sends
+
+// The stream as heave-rig publishes it: batches of kRigBatch consecutive samples, the last partial.
+std::vector<heave::raw_batch_t> batches_of(const Stream& st) {
+  std::vector<heave::raw_batch_t> out;
+  for (std::size_t i = 0; i < st.samples.size(); i += kRigBatch) {
+    heave::raw_batch_t b{};
+    b.utime = static_cast<std::int64_t>(i);
+    const std::size_t end = std::min(st.samples.size(), i + kRigBatch);
+    b.samples.assign(st.samples.begin() + static_cast<std::ptrdiff_t>(i),
+                     st.samples.begin() + static_cast<std::ptrdiff_t>(end));
+    b.n = static_cast<std::int16_t>(b.samples.size());
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+fs::path fresh_dir(const char* name) {
+  const fs::path d = fs::temp_directory_path() / (std::string(name) + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+// Feeds `st` to a session as the rig's batches; returns the HEAVE_RAW events of its log as logged.
+std::vector<heave::raw_batch_t> log_through_session(const fs::path& d, const LearnConfig& c, const Stream& st) {
+  {
+    auto dir = RunDirectory::create(d, c);
+    testing::FakeRig rig;
+    Session s(c, dir.get(), rig);
+    for (const auto& b : batches_of(st)) s.on_raw(b);
+  }
+  std::vector<heave::raw_batch_t> events;
+  lcm::LogFile log((d / RunDirectory::kLogFile).string(), "r");
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != c.link.raw_channel) continue;
+    heave::raw_batch_t b;
+    EXPECT_EQ(b.decode(e->data, 0, e->datalen), e->datalen) << "every HEAVE_RAW event is a raw_batch_t";
+    events.push_back(b);
+  }
+  return events;
+}
+
+TEST(RawLog, TheSessionLogsOnlyKeptSamplesOneEventPerRunOfABatchAndTheLogReadsBack) {
+  Stream st;
+  st.ticks(heave::status_t::CENTERING, 30);
+  st.periods(25);  // 100-tick periods: kept stretches start and end inside the rig's batches
+  LogConfig lc;
+  lc.raw_every_flaps = 10;
+  lc.raw_after_start_flaps = 2;
+  LearnConfig c;
+  c.log = lc;
+  // What the filter keeps, and the events that makes: one per run of kept samples in each batch.
+  RawLogFilter f(lc);
+  std::vector<std::int64_t> kept;
+  std::size_t want_events = 0;
+  for (std::size_t i = 0; i < st.samples.size(); ++i) {
+    const bool k = f.keep(st.samples[i]);
+    if (!k) continue;
+    const bool continues = !kept.empty() && kept.back() + 1 == st.samples[i].tick && i % kRigBatch != 0;
+    want_events += continues ? 0 : 1;
+    kept.push_back(st.samples[i].tick);
+  }
+  ASSERT_GT(kept.size(), 0u);
+  ASSERT_LT(kept.size(), st.samples.size()) << "the test needs samples dropped";
+
+  const fs::path d = fresh_dir("heave_raw_log_events");
+  const auto events = log_through_session(d, c, st);
+  EXPECT_EQ(events.size(), want_events);
+  std::vector<std::int64_t> logged;
+  for (const auto& e : events) {
+    ASSERT_GE(e.n, 1) << "no empty events";
+    ASSERT_EQ(e.samples.size(), static_cast<std::size_t>(e.n));
+    for (std::size_t i = 1; i < e.samples.size(); ++i) EXPECT_EQ(e.samples[i].tick, e.samples[i - 1].tick + 1);
+    EXPECT_EQ(e.samples.front().tick / kRigBatch, e.samples.back().tick / kRigBatch) << "within one received batch";
+    for (const auto& r : e.samples) logged.push_back(r.tick);
+  }
+  EXPECT_EQ(logged, kept) << "exactly the kept samples, in order";
+
+  long malformed = 0;
+  const auto back = RunDirectory::read_raw(d / RunDirectory::kLogFile, c.link.raw_channel, &malformed);
+  EXPECT_EQ(malformed, 0);
+  ASSERT_EQ(back.size(), kept.size());
+  for (std::size_t i = 0; i < back.size(); ++i) EXPECT_EQ(back[i].tick, kept[i]) << i;
+  for (const auto& e : RunDirectory::read_log(d / RunDirectory::kLogFile))
+    EXPECT_NE(e.channel, c.link.raw_channel) << "read_log still skips the raw samples";
+  fs::remove_all(d);
+}
+
+TEST(RawLog, OffLogsNoEventAtAll) {
+  Stream st;
+  st.ticks(heave::status_t::CENTERING, 40);
+  st.periods(3);
+  LearnConfig c;
+  c.log.raw = false;
+  const fs::path d = fresh_dir("heave_raw_log_off");
+  EXPECT_TRUE(log_through_session(d, c, st).empty()) << "no empty events";
+  fs::remove_all(d);
+}
+
+// expected_log_bytes' raw term against the bytes the session really logs for the rig's batches.
+TEST(LogBudget, TheRawEstimateMatchesTheBatchesLogged) {
+  LearnConfig c;
+  c.policy.period_s = 1.0;
+  c.log.raw_every_flaps = 1;  // every period, nothing else
+  c.log.raw_after_start_flaps = 0;
+  constexpr int kPeriods = 5;
+  Stream st;
+  for (int p = 0; p < kPeriods; ++p)
+    for (int i = 0; i < 1000; ++i) st.samples.push_back(st.sample(heave::status_t::RUNNING, i * 0.001));
+  const fs::path d = fresh_dir("heave_raw_log_bytes");
+  const auto events = log_through_session(d, c, st);
+  std::size_t samples = 0;
+  for (const auto& e : events) samples += e.samples.size();
+  ASSERT_EQ(samples, st.samples.size());
+  double raw_bytes = 0.0;  // the events' records: header, channel, message
+  for (const auto& e : events)
+    raw_bytes += 28.0 + static_cast<double>(c.link.raw_channel.size()) + static_cast<double>(e.getEncodedSize());
+  LearnConfig none = c;
+  none.log.raw = false;
+  const double estimate = expected_log_bytes(c, kPeriods) - expected_log_bytes(none, kPeriods);
+  EXPECT_NEAR(estimate, raw_bytes, 0.01 * raw_bytes) << "estimate " << estimate << " B, logged " << raw_bytes;
+  EXPECT_NEAR(raw_bytes / static_cast<double>(samples), 92.4, 0.5) << "bytes per kept sample (docs/design.md §6.3)";
+  fs::remove_all(d);
+}
+
 TEST(LogBudget, TheExpectedGrowthMatchesWhatARunWrites) {
   const fs::path d = fs::temp_directory_path() / ("heave_log_budget_" + std::to_string(::getpid()));
   fs::remove_all(d);
@@ -139,7 +269,7 @@ TEST(LogBudget, RawSamplesDominateAndTheDefaultKeepsADayUnderAThirdOfAGigabyte) 
   const double all = expected_log_bytes(c, 86400);
   EXPECT_LT(none, 0.1e9);
   EXPECT_LT(defaults, 0.3e9) << "docs/design.md §6.3 and learn.toml state this";
-  EXPECT_GT(all, 10e9) << "every 1 kHz sample for a day";
+  EXPECT_GT(all, 7.5e9) << "every 1 kHz sample for a day: 86.4 M samples at 92.4 B in 16-sample batches";
 }
 
 TEST(LogBudget, WarnsWhenTheBudgetWouldNotFitOnTheDisk) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/raw_sample_t.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
@@ -62,6 +63,8 @@ class MonitorState {
   std::vector<Update> on_status(const heave::status_t& m, std::int64_t at_us);
   std::vector<Update> on_policy(const heave::policy_t& m, std::int64_t at_us);
   std::vector<Update> on_raw(const heave::raw_sample_t& m, std::int64_t at_us);
+  // HEAVE_RAW as it comes, live or logged: each of the batch's samples in order, as above.
+  std::vector<Update> on_raw(const heave::raw_batch_t& m, std::int64_t at_us);
 
   // Everything so far as one `snapshot` update, for a page that connects late or falls behind.
   Update snapshot() const;

@@ -25,6 +25,7 @@
 #include "heave/command_t.hpp"
 #include "heave/common/error.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/raw_sample_t.hpp"
 #include "heave/session/config.hpp"
 #include "heave/status_t.hpp"
@@ -93,8 +94,10 @@ class RunDirectory {
   void log_command(const heave::command_t& m);
   void log_status(const heave::status_t& m);
   void log_trial(const heave::trial_t& m);
-  // One 1 kHz sample: buffered, on disk with the next trial's fsync (a crash loses at most a period).
-  void log_raw(const heave::raw_sample_t& m);
+  // Kept 1 kHz samples, one event (HEAVE_RAW carries raw_batch_t on the wire and in the log, so
+  // lcm-logplayer and lcm-spy see one type per channel); nothing for an empty batch. Buffered, on
+  // disk with the next trial's fsync (a crash loses at most a period).
+  void log_raw(const heave::raw_batch_t& m);
 
   void append_flap_row(const std::string& csv_row);
   void append_trial_row(const std::string& csv_row);
@@ -119,6 +122,10 @@ class RunDirectory {
   // order. Raw samples are skipped (not decoded, not returned): they are most of a long log.
   static std::vector<LoggedEvent> read_log(const std::filesystem::path& log_path, const LogChannels& ch = {},
                                            std::uint64_t from = 0);
+  // Every raw sample logged on `channel`, in log order, unpacked from its batches; an event that
+  // does not decode as raw_batch_t is skipped and counted in `*malformed` when given.
+  static std::vector<heave::raw_sample_t> read_raw(const std::filesystem::path& log_path,
+                                                   const std::string& channel = "HEAVE_RAW", long* malformed = nullptr);
 
   static constexpr const char* kConfigFile = "config.toml";
   static constexpr const char* kLogFile = "events.lcmlog";

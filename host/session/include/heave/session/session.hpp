@@ -31,7 +31,7 @@
 #include "heave/command_t.hpp"
 #include "heave/learning/weight_perturbation.hpp"
 #include "heave/policy_t.hpp"
-#include "heave/raw_sample_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/session/config.hpp"
 #include "heave/session/raw_log.hpp"
 #include "heave/session/run_directory.hpp"
@@ -88,9 +88,11 @@ class Session {
   void start(double now_s);  // begin bringing the rig up
   void on_status(const heave::status_t& msg, double now_s);
   void on_trial(const heave::trial_t& msg, double now_s);
-  void on_raw(const heave::raw_sample_t& msg);  // logged per config.log (raw_log.hpp)
-  void poll(double now_s);                      // heartbeats and timeouts; call at least every heartbeat_s
-  void request_stop(const std::string& why);    // Ctrl-C: finish cleanly
+  // One HEAVE_RAW batch: each sample goes through the filter (config.log, raw_log.hpp), and each run
+  // of consecutive kept samples is logged as one raw_batch_t event.
+  void on_raw(const heave::raw_batch_t& msg);
+  void poll(double now_s);                    // heartbeats and timeouts; call at least every heartbeat_s
+  void request_stop(const std::string& why);  // Ctrl-C: finish cleanly
 
   Phase phase() const { return phase_; }
   bool finished() const { return phase_ == Phase::Done || phase_ == Phase::Failed; }
@@ -187,6 +189,7 @@ class Session {
   Progress progress_;
   std::deque<double> recent_rewards_;
   RawLogFilter raw_filter_;
+  heave::raw_batch_t raw_kept_;           // the kept run being gathered (its capacity is reused)
   std::optional<std::int64_t> log_mark_;  // events.lcmlog bytes at the restored checkpoint
   double best_reward_ = 0.0;
   double convergence_ref_ = 0.0;

@@ -4,7 +4,8 @@
 // reason that shows in HEAVE_STATUS (never dropped silently). Decoded messages go to
 // RigCore::submit_policy / submit_command; trials (RigCore::pop_trial) are published on HEAVE_TRIAL
 // as soon as the tick produces them, HEAVE_STATUS at the configured rate and at once after a
-// rejection (so the sender learns why within one LCM pass), optionally HEAVE_RAW.
+// rejection (so the sender learns why within one LCM pass), optionally HEAVE_RAW: the tick's samples
+// in raw_batch_t of at most kRawSamplesPerBatch, oldest first, a partial one ending each drain.
 // The thread blocks in poll() on LCM's descriptor and on wakeup(), which the control loop
 // signals when a trial is finished or the raw-sample queue fills (ControlLoop::set_link_wakeup);
 // otherwise it wakes only when the next status is due.
@@ -33,6 +34,7 @@
 #include "heave/command_t.hpp"
 #include "heave/common/error.hpp"
 #include "heave/policy_t.hpp"
+#include "heave/raw_batch_t.hpp"
 #include "heave/rig/io/replay_guard.hpp"
 #include "heave/rig/io/wakeup.hpp"
 #include "heave/status_t.hpp"
@@ -50,6 +52,12 @@ namespace heave::rig::io {
 
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 
+// HEAVE_RAW's samples per datagram. One datagram per 1 kHz tick overflowed the receivers' sockets
+// (every member of the group, the rig included, receives each one) and lost trials; 16 samples are
+// the most that fit one 1,500-byte Ethernet frame with the batch's, LCM's and UDP/IPv4's headers
+// (raw_batch_t.lcm; asserted in lcm_link_test), so a lab network never IP-fragments HEAVE_RAW.
+inline constexpr int kRawSamplesPerBatch = heave::raw_batch_t::MAX_SAMPLES;
+
 struct LcmLinkOptions {
   std::string url = kDefaultLcmUrl;
   std::string policy_channel = "HEAVE_POLICY";
@@ -58,7 +66,7 @@ struct LcmLinkOptions {
   std::string status_channel = "HEAVE_STATUS";
   std::string raw_channel = "HEAVE_RAW";
   double status_rate_hz = 20.0;          // docs/design.md §3.3: 10-50 Hz
-  bool publish_raw = false;              // HEAVE_RAW at the tick rate
+  bool publish_raw = false;              // HEAVE_RAW: every tick's sample, in batches
   std::size_t max_message_bytes = 4096;  // a policy or command is < 200 bytes; more is an attack or a bug
   std::optional<heave::auth::Key> key;   // when set, only signed, fresh policies and commands pass
   // With a key: the replay guard, loaded by the caller (ReplayGuard(path) keeps it in a file, so it
@@ -84,7 +92,9 @@ struct LcmLinkCounters {
   std::uint64_t unauthenticated = 0;             // missing or wrong tag (key configured)
   std::uint64_t replayed = 0;                    // valid tag but seq not above the last accepted one
   std::uint64_t replay_state_save_failures = 0;  // the guard's state file could not be rewritten
-  std::uint64_t trials_published = 0, status_published = 0, raw_published = 0;
+  std::uint64_t trials_published = 0, status_published = 0;
+  std::uint64_t raw_published = 0;          // samples sent on HEAVE_RAW
+  std::uint64_t raw_batches_published = 0;  // datagrams they took (raw_batch_t)
 };
 
 class LcmLink {
@@ -121,6 +131,7 @@ class LcmLink {
   void on_policy(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void publish_pending();
+  void publish_raw_batch();  // raw_batch_ as it stands (n > 0); empties it
   void publish_status();
   enum class RejectedBy { Decoding, Authentication, Core };
   void reject(const std::string& reason, RejectedBy by);
@@ -141,6 +152,10 @@ class LcmLink {
   std::atomic<bool> running_{false};
   std::int64_t next_status_us_ = 0;
   bool status_due_ = false;  // a rejection happened: publish its reason now, not at the next period
+  // HEAVE_RAW's batch and its encoding (LCM thread only), sized once for kRawSamplesPerBatch: lcm-gen
+  // encodes `n` samples whatever samples.size() is, so a batch costs no allocation.
+  heave::raw_batch_t raw_batch_;
+  std::vector<std::uint8_t> raw_bytes_;
 
   mutable std::mutex mutex_;  // guards counters_ and the rejection (read by tests/main; never the tick)
   LcmLinkCounters counters_;
