@@ -15,7 +15,11 @@ which=${1:-all}
 prefix=${HEAVE_BUILD_PREFIX:-build/}
 
 # ASan: the labels of the asan test preset (everything but deploy/cross/e2e-only shell tests).
+# Not the `learning` label: those are learning outcomes, minutes of the same session, learner and
+# simulated-rig code that the integration tests run under ASan in seconds (SessionLongRun runs
+# 50,000 flaps of it), so they would add time, not code.
 asan_labels='unit|integration|physics|cli'
+asan_skip_labels='learning'
 # The TSan subset: the LCM thread (LcmLink), the 1 kHz loop with its device thread, the lock-free
 # queues and triple buffer between them, and heave-rig + heave-sim as processes (built with TSan).
 tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test heave-rig heave-sim)
@@ -43,7 +47,7 @@ run() {  # preset [build targets...]
   else
     ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$reports/asan" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan" \
-      ctest --test-dir "$dir" -j2 --timeout 900 --output-on-failure -L "$asan_labels" || rc=$?
+      ctest --test-dir "$dir" -j2 --timeout 900 --output-on-failure -L "$asan_labels" -LE "$asan_skip_labels" || rc=$?
   fi
   check_reports "$reports" || rc=1
   [[ $rc -eq 0 ]] || { echo "sanitize.sh: $preset FAILED" >&2; return 1; }
