@@ -168,6 +168,12 @@ void Session::send_candidate(std::int64_t seq, double now_s) {
   last_heartbeat_s_ = now_s;
 }
 
+bool Session::awaiting_sent_policy() const {
+  for (auto it = candidates_.upper_bound(last_flap_seq_); it != candidates_.end(); ++it)
+    if (it->second.sent && it->second.flaps == 0) return true;
+  return false;
+}
+
 std::int64_t Session::executing_seq() const {
   // The oldest sent candidate that has not run all its flaps is what the rig is running.
   const int n = config_.flaps_per_candidate();
@@ -177,6 +183,9 @@ std::int64_t Session::executing_seq() const {
 }
 
 void Session::maybe_send_next(double now_s) {
+  // The late hold protects a sent policy the rig may still swap in; once the rig has refused every
+  // such policy there is nothing to wait for, and holding would repeat the last one for ever.
+  if (late_hold_ && !awaiting_sent_policy()) late_hold_ = false;
   if (phase_ != Phase::Running || stop_requested_ || late_hold_) return;
   if (progress_.flaps + 1 >= config_.stop.max_flaps) return;  // the budget ends before it could run
   const int n = config_.flaps_per_candidate();

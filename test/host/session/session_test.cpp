@@ -243,6 +243,21 @@ TEST(Session, ARejectedPolicyIsForgottenAndTheNextOneRuns) {
   EXPECT_GT(std::count(rig.executed.begin(), rig.executed.end(), 8), 0);
 }
 
+// Found by the 1,000,000-flap demo (docs/benchmarks.md "Long runs"): the rig refused the next
+// policy and the one after it; the late hold then waited for a status naming a policy that no
+// longer existed, and the rig repeated its last policy to the end of the budget.
+TEST(Session, PoliciesRejectedInARowDoNotStallTheRun) {
+  for (const std::set<std::int64_t>& rejected : {std::set<std::int64_t>{7, 8}, std::set<std::int64_t>{7, 8, 9, 10}}) {
+    FakeRig rig;
+    rig.reject_seq = rejected;
+    Session s(small_config(30), nullptr, rig);
+    drive(s, rig, 200);
+    ASSERT_EQ(s.phase(), Session::Phase::Done) << s.outcome();
+    EXPECT_GT(s.progress().trials, 10) << "a run of 30 flaps told the learner only " << s.progress().trials;
+    EXPECT_GT(std::count(rig.executed.begin(), rig.executed.end(), *rejected.rbegin() + 1), 0);
+  }
+}
+
 TEST(Session, StopRequestStopsTheRigAndSendsNothingMore) {
   FakeRig rig;
   Session s(small_config(1000), nullptr, rig);

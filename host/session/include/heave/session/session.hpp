@@ -153,6 +153,7 @@ class Session {
   std::string save_state() const;
   void restore_state(const std::string& text);
   void flap_row(const heave::trial_t& msg, FlapUse use, double weight);
+  bool awaiting_sent_policy() const;  // a sent policy newer than the last flap has not run yet
   std::int64_t executing_seq() const;
 
   static constexpr std::size_t kAverageWindow = 50;  // trials in Progress::moving_average
