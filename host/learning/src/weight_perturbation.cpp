@@ -140,7 +140,11 @@ WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
       partner_z_(o.partner_z_),
       update_(o.update_),
       scaled_update_(o.scaled_update_),
-      direction_(o.direction_) {}
+      direction_(o.direction_),
+      previous_(o.previous_),
+      feasible_(o.feasible_),
+      shortened_(o.shortened_),
+      dropped_(o.dropped_) {}
 
 WeightPerturbation& WeightPerturbation::operator=(const WeightPerturbation& o) {
   if (this != &o) *this = WeightPerturbation(o);
@@ -268,10 +272,31 @@ double WeightPerturbation::step_unit(double reference) const {
 
 void WeightPerturbation::apply_update(const Eigen::VectorXd& z, double advantage, double observed) {
   update_ = config_.learning_rate * advantage * z;  // member scratch: no allocation
+  previous_ = w_;
   w_ += update_;
   project(w_);
+  keep_feasible();
   ++updates_;
   after_update(z, observed, update_);
+}
+
+void WeightPerturbation::keep_feasible() {
+  if (!feasible_ || feasible_(w_)) return;
+  // From outside the set (a start or an old checkpoint's mean) any step is taken: dropping them
+  // would hold w outside for ever.
+  if (!feasible_(previous_)) return;
+  double fraction = 1.0;
+  for (int i = 0; i < kMaxFeasibleHalvings; ++i) {
+    fraction *= 0.5;
+    w_ = previous_ + fraction * update_;
+    project(w_);
+    if (feasible_(w_)) {
+      ++shortened_;
+      return;
+    }
+  }
+  w_ = previous_;
+  ++dropped_;
 }
 
 // `observed` is what the regression estimate fits against z: the reward, or for an antithetic pair

@@ -101,6 +101,7 @@ Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, Ses
       observer_(observer),
       learner_(std::make_unique<heave::learning::WeightPerturbation>(learner_config(config))),
       raw_filter_(config.log) {
+  keep_mean_within_limits();
   run_id_ = config_.run_id != 0 ? config_.run_id : heave::clock::wall_us();
   // Wall-clock based, so a resumed host's commands still count as newer than the old host's.
   command_seq_ = heave::clock::wall_us();
@@ -108,6 +109,15 @@ Session::Session(const LearnConfig& config, RunDirectory* dir, RigPort& rig, Ses
 }
 
 Session::~Session() = default;
+
+void Session::keep_mean_within_limits() {
+  // docs/design.md §6.1: the mean stays a policy the rig would run.
+  const PolicyConfig& p = config_.policy;
+  learner_->set_feasible(
+      [period_s = p.period_s, amplitude_m = p.amplitude_m, limits = p.limits](const Eigen::VectorXd& w) {
+        return Waveform(Waveform::to_params(values_of(w)), period_s, amplitude_m).validate(limits).empty();
+      });
+}
 
 Waveform Session::mean_waveform() const {
   const Eigen::VectorXd& mean = learner_->mean();
@@ -230,6 +240,13 @@ void Session::on_status(const status_t& s, double now_s) {
   if (rej != candidates_.end() && rej->second.flaps == 0 && rej->second.sent) {
     note("rig rejected policy seq " + std::to_string(s.rejected_seq) + ": " + s.rejection);
     forget(rej);
+    if (++rig_refusals_in_a_row_ >= kMaxRigRefusalsInARow && phase_ == Phase::Running) {
+      outcome_ = "the rig refused " + std::to_string(rig_refusals_in_a_row_) +
+                 " policies in a row (its limits are not the host's [policy.limits]?): " + s.rejection;
+      command(command_t::STOP, now_s);  // the rig keeps no policy of a failed run running
+      set_phase(Phase::Failed, outcome_);
+      return;
+    }
     if (phase_ == Phase::Priming) {
       set_phase(Phase::Failed, "the rig rejected the start policy: " + s.rejection);
       outcome_ = "the rig rejected the start policy: " + s.rejection;
@@ -353,6 +370,7 @@ void Session::process_flap(const trial_t& m, bool replay) {
   last_rig_trial_ = m.trial_index;
   auto it = candidates_.find(m.policy_seq);
   Candidate* c = it == candidates_.end() ? nullptr : &it->second;
+  if (c != nullptr && !repeat_of_last) rig_refusals_in_a_row_ = 0;
   double weight = 0.0;
   const FlapUse use = classify(m, c, weight);
   if (use == FlapUse::Priming) {

@@ -151,6 +151,7 @@ void Session::restore_state(const std::string& text) {
   restore_rewards(*s, recent_capacity(), recent_rewards_, progress_.trials);
   learner_ = std::make_unique<heave::learning::WeightPerturbation>(
       heave::learning::WeightPerturbation::restore(*learner_text));
+  keep_mean_within_limits();  // the predicate is not part of the learner's saved state
   candidates_.clear();
   if (const toml::array* cands = root["candidate"].as_array()) {
     for (const auto& node : *cands) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -29,6 +30,8 @@ class FakeRig final : public RigPort {
   double reward_step = 0.0;                 // added per period run, so flaps of one policy differ
   std::int64_t utime_base = 0;              // added to every trial's utime (tell rigs apart)
   double spin_up_flaps = 0.0;  // > 0: distance (speed) rises as 1 − e^(−n/τ) over the periods since START
+  std::function<double(const Waveform&)> reward_of_shape;  // set: the reward of a flap, in place of the triangle's
+  std::optional<WaveformLimits> limits;  // set: refuse a policy beyond these, as heave-rig does (§3.1)
 
   // --- what happened ---
   std::vector<std::int64_t> executed;   // policy seq of every period run
@@ -153,6 +156,14 @@ class FakeRig final : public RigPort {
       rejection_ = "knots beyond travel (test)";
       return;
     }
+    if (limits) {
+      const auto v = Waveform(Waveform::to_params(m.params), m.period_s, m.amplitude_m).validate(*limits);
+      if (!v.empty()) {
+        rejected_seq_ = m.seq;
+        rejection_ = v.front().message;
+        return;
+      }
+    }
     pending_ = m;
   }
   void swap_in() {
@@ -163,6 +174,7 @@ class FakeRig final : public RigPort {
   double reward_of(const heave::policy_t& m) const {
     if (constant_reward >= 0.0) return constant_reward;
     const Waveform w(Waveform::to_params(m.params), m.period_s, m.amplitude_m);
+    if (reward_of_shape) return reward_of_shape(w);
     const Waveform tri = Waveform::from_preset(Preset::Triangle, m.period_s, m.amplitude_m);
     return 1.0 - shape_distance(w, tri);
   }

@@ -35,6 +35,12 @@
 // no work or no progress), and dividing by a floor would turn noise into an arbitrarily large step.
 // The gradient estimate sees the same units (the regression fits r/|b|), so reshaping is scale-free too.
 // relative_step = false is eq. 4.1 as written, for rewards that cross zero (a cost's negative).
+// Feasible set (set_feasible; docs/design.md §6.1): a constraint the box cannot express, such as the
+// rig's limits on the waveform's peak speed. An update that would move w out of it is halved until w
+// lands inside (at most kMaxFeasibleHalvings times; else w stays where it was), so the mean never
+// leaves the set and the draws about it stay runnable. The gradient estimate still sees the whole
+// update: what the trial measured does not change because the step was shortened. The predicate is
+// not state (save() does not write it): the owner sets it again after restore().
 // withdraw(ask) forgets an Ask that will never run (the host refused it): in antithetic mode a
 // withdrawn Perturbed ask takes its mirror with it, so the next ask starts a new pair.
 // Several asks may be outstanding (a session pipelines one period ahead): each tell uses its own
@@ -72,6 +78,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -94,6 +101,9 @@ inline constexpr double kRelativeStepReferenceReward = 2.2;
 // Below this |baseline| a relative update is skipped (see "Relative step" above). Rewards here are
 // of order 1-13 (the inverse cost of transport), so only a plate that did nothing gets near it.
 inline constexpr double kMinRelativeBaseline = 1e-9;
+// Halvings of an update that would leave the feasible set before it is dropped: 2^-8 of a step is
+// below the sampling scale σ for any step the learning rate makes (see "Feasible set" above).
+inline constexpr int kMaxFeasibleHalvings = 8;
 
 struct WeightPerturbationConfig {
   Eigen::VectorXd initial;       // w₀ (its size is N)
@@ -125,6 +135,9 @@ struct Ask {
 
 class WeightPerturbation {
  public:
+  // True when the parameters may be the mean (see "Feasible set" above).
+  using Feasible = std::function<bool(const Eigen::VectorXd&)>;
+
   explicit WeightPerturbation(WeightPerturbationConfig config);  // throws std::invalid_argument
   static WeightPerturbationConfig thesis_default(const Eigen::VectorXd& initial);
   WeightPerturbation(const WeightPerturbation& other);
@@ -141,6 +154,10 @@ class WeightPerturbation {
   // reward the learner used (r, or the shrunk b + weight (r − b)).
   double tell(const Ask& ask, double reward, double weight = 1.0);
   void withdraw(const Ask& ask);
+  // An empty predicate (the default) lets w go anywhere inside the box.
+  void set_feasible(Feasible feasible) { feasible_ = std::move(feasible); }
+  std::uint64_t shortened_updates() const { return shortened_; }  // halved to stay feasible (not saved)
+  std::uint64_t dropped_updates() const { return dropped_; }      // left w where it was (not saved)
 
   const Eigen::VectorXd& mean() const { return w_; }
   double baseline() const { return baseline_; }
@@ -166,6 +183,7 @@ class WeightPerturbation {
   void tell_antithetic(const Ask& ask, double reward, double weight);
   double step_unit(double reference) const;  // what a reward difference is divided by; 0 = skip
   void apply_update(const Eigen::VectorXd& z, double advantage, double observed);
+  void keep_feasible();  // after w += Δw: shorten or drop a step that left the feasible set
   void after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update);
 
   WeightPerturbationConfig config_;
@@ -188,6 +206,9 @@ class WeightPerturbation {
   double partner_weight_ = 1.0;
   Eigen::VectorXd partner_z_;
   Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
+  Eigen::VectorXd previous_;                            // scratch: w before the update
+  Feasible feasible_;                                   // not state (above)
+  std::uint64_t shortened_ = 0, dropped_ = 0;           // diagnostics, not state
 };
 
 std::string to_string(SamplerKind kind);

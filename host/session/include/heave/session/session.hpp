@@ -40,6 +40,12 @@
 
 namespace heave::session {
 
+// Policies the rig may refuse in a row, with no new candidate run between, before the run fails with
+// the rig's reason: the learner's mean stays inside the limits (docs/design.md §6.1), so a rig that
+// keeps refusing checks limits other than the host's, and the run would otherwise repeat one policy
+// for ever (§6.2).
+inline constexpr int kMaxRigRefusalsInARow = 20;
+
 // The session's way out to the rig (LCM publish, or a simulated rig's submit_*).
 class RigPort {
  public:
@@ -150,6 +156,7 @@ class Session {
   double moving_average() const;                                    // of the last kAverageWindow trials' rewards
   void begin_stop(const std::string& why, double now_s);
   void checkpoint();
+  void keep_mean_within_limits();  // gives the learner the rig's limits as its feasible set
   std::string save_state() const;
   void restore_state(const std::string& text);
   void flap_row(const heave::trial_t& msg, FlapUse use, double weight);
@@ -177,6 +184,7 @@ class Session {
   std::int64_t gaps_ = 0;
   std::int64_t skipped_ = 0;
   std::int64_t host_rejected_ = 0;
+  int rig_refusals_in_a_row_ = 0;  // rejections since a new candidate last ran (not saved)
   std::int64_t last_flap_seq_ = -1;
   bool late_hold_ = false;
   std::int8_t rig_state_ = -1;
