@@ -31,6 +31,7 @@ endif()
 # The libraries and who may use whom: docs/design.md §2.
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
+add_subdirectory(canopen)  # CiA 301/402/404/406 and candump logs (docs/can.md)
 add_subdirectory(config)
 add_subdirectory(auth)
 add_subdirectory(sim)

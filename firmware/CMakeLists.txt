@@ -4,4 +4,4 @@ add_subdirectory(core)
 add_subdirectory(io)
 
 add_executable(heave-rig app/main.cpp)
-target_link_libraries(heave-rig PRIVATE heave_rig_io heave_version CLI11::CLI11 heave_warnings)
+target_link_libraries(heave-rig PRIVATE heave_rig_io heave_canopen heave_version CLI11::CLI11 heave_warnings)

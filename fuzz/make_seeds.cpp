@@ -202,6 +202,63 @@ void waveform_seeds(const fs::path& d) {
   write(d, "plausible", plausible);
 }
 
+// Ops of fuzz_canopen_sdo.cpp: 0 upload (object, buffer), 1 download (object, length, bytes),
+// 2 / 3 a frame to the server / client, 4 time passes (u16 us), 5 raw request bytes to the server.
+void canopen_sdo_seeds(const fs::path& d) {
+  write(d, "expedited_upload", Blob{0, 0, 4});
+  write(d, "segmented_upload",
+        Blob{0, 2, 64, 1, 2, 20, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 0, 2, 64});
+  write(d, "expedited_download", Blob{1, 0, 4, 1, 2, 3, 4});
+  write(d, "read_only_and_missing", Blob{1, 1, 2, 9, 9, 0, 3, 0x00, 0x30, 0x00, 4});
+  write(d, "server_timeout", Blob{5, 0x21, 0x00, 0x21, 0x00, 20, 0, 0, 0, 4, 0xff, 0xff});
+  write(d, "toggle_error", Blob{5, 0x21, 0x00, 0x21, 0x00, 14, 0, 0, 0, 5, 0x10, 1, 2, 3, 4, 5, 6, 7});
+  write(d, "client_abort_frame", Blob{0, 2, 64, 3, 0, 0x80, 0x00, 0x21, 0x00, 0, 0, 0, 8});
+}
+
+// Selectors of fuzz_canopen_decoders.cpp: 0 statusword, 1 CiA 402 machines, 2 frame, 3 candump line.
+void canopen_decoder_seeds(const fs::path& d) {
+  write(d, "sw_operation_enabled", Blob{0, 0x37, 0x06});
+  write(d, "sw_fault", Blob{0, 0x08, 0x02});
+  write(d, "walk_fault_reset", Blob{1, 3, 1, 7, 7, 7, 7, 0, 0x10, 0x23, 1, 7, 7, 2, 7, 7, 7, 5, 7, 3, 7});
+  const can_frame frames[] = {[] {
+                                can_frame f{};
+                                f.can_id = 0x084;
+                                f.can_dlc = 8;
+                                f.data[0] = 0x10;
+                                f.data[1] = 0x23;
+                                f.data[2] = 0x03;
+                                return f;
+                              }(),
+                              [] {
+                                can_frame f{};
+                                f.can_id = 0x704;
+                                f.can_dlc = 1;
+                                f.data[0] = 0x05;
+                                return f;
+                              }(),
+                              [] {
+                                can_frame f{};
+                                f.can_id = 0x000;
+                                f.can_dlc = 2;
+                                f.data[0] = 0x01;
+                                f.data[1] = 0x04;
+                                return f;
+                              }()};
+  int i = 0;
+  for (const can_frame& f : frames) {
+    Blob b{2};
+    const Blob fb = frame_bytes(f);
+    b.insert(b.end(), fb.begin(), fb.end());
+    write(d, "frame" + std::to_string(i++), b);
+  }
+  for (const std::string line : {"(1700000000.123456) can0 123#DEADBEEF", "(1700000000.000001) vcan0 701#R",
+                                 "(0000000001.500000) heave 01ABCDEF#00.11.22"}) {
+    Blob b{3};
+    b.insert(b.end(), line.begin(), line.end());
+    write(d, "candump" + std::to_string(i++), b);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -218,6 +275,8 @@ int main(int argc, char** argv) {
   config_seeds(out / "fuzz_rig_config", argv[2]);
   waveform_seeds(out / "fuzz_waveform_validate");
   learn_config_seeds(out / "fuzz_learn_config", argv[3]);
+  canopen_sdo_seeds(out / "fuzz_canopen_sdo");
+  canopen_decoder_seeds(out / "fuzz_canopen_decoders");
   std::cout << "seed corpora written under " << out << "\n";
   return 0;
 }

@@ -13,7 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets_all=(fuzz_can_frames fuzz_rig_frames fuzz_policy_handler fuzz_command_handler fuzz_rig_config
-             fuzz_waveform_validate fuzz_learn_config)
+             fuzz_waveform_validate fuzz_learn_config fuzz_canopen_sdo fuzz_canopen_decoders)
 
 build=${HEAVE_BUILD_PREFIX:-build/}fuzz  # HEAVE_BUILD_PREFIX=build- builds in build-fuzz/
 cmake --preset fuzz -B "$build" >/dev/null

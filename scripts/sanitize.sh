@@ -21,9 +21,10 @@ prefix=${HEAVE_BUILD_PREFIX:-build/}
 asan_labels='unit|integration|physics|cli'
 asan_skip_labels='learning'
 # The TSan subset: the LCM thread (LcmLink), the 1 kHz loop with its device thread, the lock-free
-# queues and triple buffer between them, and heave-rig + heave-sim as processes (built with TSan).
-tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test heave-rig heave-sim)
-tsan_tests='^(SpscQueue|Wakeup|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses)\.'
+# queues and triple buffer between them, the candump recorder (its ring and writer thread), and
+# heave-rig + heave-sim as processes (built with TSan).
+tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test canopen_candump_test heave-rig heave-sim)
+tsan_tests='^(SpscQueue|Wakeup|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses|Candump)\.'
 
 check_reports() {
   local dir=$1

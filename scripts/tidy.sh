@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/ci}
-filter=${2:-'/(common|config|auth|sim|firmware|host|simrig)/'}
+filter=${2:-'/(common|config|auth|canopen|sim|firmware|host|simrig)/'}
 [[ -f "$build/compile_commands.json" ]] ||
   { echo "tidy.sh: no $build/compile_commands.json (configure first: cmake --preset ci)" >&2; exit 2; }
 command -v run-clang-tidy >/dev/null || { echo "tidy.sh: run-clang-tidy not found (Debian's clang-tidy)" >&2; exit 2; }

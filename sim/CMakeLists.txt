@@ -34,4 +34,4 @@ target_link_libraries(heave_sim PUBLIC heave_common Eigen3::Eigen PRIVATE heave_
 target_compile_options(heave_sim PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
 
 add_executable(heave-sim app/heave_sim_main.cpp)
-target_link_libraries(heave-sim PRIVATE heave_sim heave_common heave_version CLI11::CLI11 heave_warnings)
+target_link_libraries(heave-sim PRIVATE heave_sim heave_common heave_canopen heave_version CLI11::CLI11 heave_warnings)

@@ -26,7 +26,7 @@ function(heave_add_test)
 endfunction()
 
 # One folder per library (the library's own units), then the suites that cross libraries.
-set(HEAVE_TEST_DIRS common config auth sim firmware/core firmware/io simrig)
+set(HEAVE_TEST_DIRS common canopen config auth sim firmware/core firmware/io simrig)
 if(HEAVE_BUILD_HOST)
   list(APPEND HEAVE_TEST_DIRS host/learning host/session host/monitor host/bench)
 endif()

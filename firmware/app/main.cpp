@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "heave/auth/auth.hpp"
+#include "heave/canopen/candump.hpp"
 #include "heave/common/can_bus.hpp"
 #include "heave/common/exit_code.hpp"
 #include "heave/rig/config.hpp"
@@ -29,6 +30,7 @@ struct Args {
   std::string config, bus = "unix:@heave", lcm_url = heave::rig::io::kDefaultLcmUrl, clock = "realtime";
   std::string key_file;      // HMAC key: only signed policies/commands pass (docs/hardening.md)
   std::string replay_state;  // the replay guard's state file (survives restarts)
+  std::string candump;       // every frame sent and received, in candump -l format (docs/can.md)
   bool wait_policy = false, raw = false, no_mlock = false, allow_unsigned = false;
   double jitter_soak_s = 0.0;
   double wait_policy_timeout_s = 10.0;
@@ -87,7 +89,12 @@ int run(const Args& a) {
               << "): this rig ACCEPTS UNSIGNED POLICIES AND COMMANDS from anyone on the LCM network; set "
                  "link.key_file or pass --key-file (docs/hardening.md)\n";
   }
+  // The recorder outlives the bus that feeds it; the tick only queues frames to its writer thread.
+  std::unique_ptr<heave::canopen::CandumpRecorder> candump;
+  if (!a.candump.empty())
+    candump = std::make_unique<heave::canopen::CandumpRecorder>(a.candump, heave::canopen::candump_interface(a.bus));
   std::unique_ptr<heave::can::Bus> bus = heave::can::open_bus(a.bus);
+  if (candump) bus = std::make_unique<heave::canopen::RecordingBus>(std::move(bus), *candump);
   RigCore core(cfg);
   ControlLoop loop(core, *bus, lo);
   LcmLink link(core, link_opt, [&loop](heave::status_t& st) {
@@ -114,6 +121,11 @@ int run(const Args& a) {
   if (const TimingSummary rx = loop.rx_to_tick_total(); rx.count > 0)
     std::cerr << "heave-rig: receive-to-tick latency (SO_TIMESTAMP to the tick) p50 " << rx.p50_us << " us, p99 "
               << rx.p99_us << " us, max " << rx.max_us << " us over " << rx.count << " ticks\n";
+  if (candump) {
+    candump->stop();
+    std::cerr << "heave-rig: candump: " << candump->recorded() << " frames written to " << candump->path() << ", "
+              << candump->dropped() << " dropped" << (candump->write_failed() ? " (WRITE FAILED)" : "") << "\n";
+  }
   std::cerr << "heave-rig: stopped after " << core.ticks() << " ticks, drive "
             << (core.drive_disabled() ? "disabled" : "ENABLED") << (safe ? "" : " (safe stop timed out)") << "\n";
   // One exit-code table for all three programs (heave/common/exit_code.hpp).
@@ -165,6 +177,9 @@ int main(int argc, char** argv) {
   app.add_option("--replay-state", a.replay_state,
                  "with a key: keep the replay guard in this file, so a message recorded before a restart is "
                  "refused after it (created if missing; /var/lib/heave-rig/replay-guard in the package)");
+  app.add_option("--candump", a.candump,
+                 "write every CAN frame sent and received to FILE in can-utils' candump -l format (written by a "
+                 "thread of its own, never by the 1 kHz tick)");
   app.add_flag("--raw", a.raw, "publish HEAVE_RAW (every tick's samples) for logging");
   app.add_flag("--no-mlock", a.no_mlock, "skip mlockall (tests; not for the rig)");
   app.set_version_flag("--version", "heave-rig " HEAVE_VERSION_FULL);
@@ -192,6 +207,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const heave::rig::ConfigError& e) {
     std::cerr << "heave-rig: bad config: " << e.what() << "\n";
+    return 2;
+  } catch (const heave::canopen::CandumpError& e) {  // --candump FILE cannot be written
+    std::cerr << "heave-rig: --candump: " << e.what() << "\n";
     return 2;
   } catch (const heave::rig::io::ReplayStateError& e) {
     std::cerr << "heave-rig: " << e.what() << "\n";

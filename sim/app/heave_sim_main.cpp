@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "heave/canopen/candump.hpp"
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_bus_hub.hpp"
 #include "heave/common/error.hpp"
@@ -33,6 +34,7 @@ struct Options {
   std::string fault;
   double kick_radps = 0.5;
   double duration_s = 0.0;
+  std::string candump;  // every frame sent and received, in candump -l format (docs/can.md)
 };
 
 // The symmetric wing has a U = 0 fixed point and the slip ring's friction holds it there: the t = 0
@@ -84,7 +86,18 @@ int run(const Options& o) {
   config.noise_level = o.noise;
   config.initial_wing_rate_radps = o.kick_radps;
   heave::sim::Plant plant(config);
-  const auto bus = open(o.bus_uri);
+  // The recorder outlives the bus that feeds it; its own thread writes the file.
+  std::unique_ptr<heave::canopen::CandumpRecorder> candump;
+  if (!o.candump.empty()) {
+    try {
+      candump =
+          std::make_unique<heave::canopen::CandumpRecorder>(o.candump, heave::canopen::candump_interface(o.bus_uri));
+    } catch (const heave::canopen::CandumpError& e) {
+      throw CLI::ValidationError("--candump", e.what());
+    }
+  }
+  std::unique_ptr<heave::can::Bus> bus = open(o.bus_uri);
+  if (candump) bus = std::make_unique<heave::canopen::RecordingBus>(std::move(bus), *candump);
   heave::sim::DeviceEmulator devices(plant, *bus, faults, o.seed);
   devices.boot();
   HandKick hand_kick;
@@ -103,6 +116,11 @@ int run(const Options& o) {
                static_cast<unsigned long long>(s.syncs), static_cast<unsigned long long>(s.drive_commands),
                static_cast<unsigned long long>(s.frames_sent), static_cast<unsigned long long>(s.frames_dropped),
                devices.sim_time_s());
+  if (candump) {
+    candump->stop();
+    std::fprintf(stderr, "heave-sim: candump: %llu frames written to %s, %llu dropped%s\n", candump->recorded(),
+                 candump->path().c_str(), candump->dropped(), candump->write_failed() ? " (WRITE FAILED)" : "");
+  }
   return 0;
 }
 
@@ -133,6 +151,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "stop after this much simulated time [s] (0 = until signalled)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--candump", o.candump,
+                 "write every CAN frame sent and received to FILE in can-utils' candump -l format (by a thread of its "
+                 "own)");
   app.set_version_flag("--version", "heave-sim " HEAVE_VERSION_FULL);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,10 @@
+# heave_canopen's units (alloc_test: its own binary, it replaces the global operator new), and the candump logs of heave-sim and heave-rig read with python3-can.
+foreach(unit cob_id nmt sdo emcy cia402 candump alloc)
+  heave_add_test(NAME canopen_${unit}_test SOURCES ${unit}_test.cpp LIBS heave_canopen LABELS unit)
+endforeach()
+if(TARGET heave-sim AND TARGET heave-rig)
+  add_test(NAME canopen.candump_programs
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/candump_programs_test.sh $<TARGET_FILE:heave-sim>
+                   $<TARGET_FILE:heave-rig> ${CMAKE_CURRENT_BINARY_DIR}/candump_programs ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(canopen.candump_programs PROPERTIES LABELS "integration" TIMEOUT 60)
+endif()
