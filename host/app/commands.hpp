@@ -49,6 +49,7 @@ void add_keygen_command(CLI::App& app, int& exit_code);         // cmd_keygen.cp
 void add_simulate_command(CLI::App& app, int& exit_code);       // cmd_simulate.cpp (sim)
 void add_snr_command(CLI::App& app, int& exit_code);            // cmd_snr.cpp (host-learning)
 void add_reshape_command(CLI::App& app, int& exit_code);        // cmd_reshape.cpp (host-learning)
+void add_reproduce_command(CLI::App& app, int& exit_code);      // cmd_reproduce.cpp (docs/reproduce.md)
 void add_evaluate_command(CLI::App& app, int& exit_code);       // cmd_evaluate.cpp (benchmarks)
 void add_bench_command(CLI::App& app, int& exit_code);          // cmd_bench.cpp (benchmarks)
 void add_bench_fig44_command(CLI::App& bench, int& exit_code);  // cmd_bench_fig44.cpp (thesis Fig. 4-4)

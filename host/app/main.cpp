@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   heave::cli::add_simulate_command(app, exit_code);
   heave::cli::add_snr_command(app, exit_code);
   heave::cli::add_reshape_command(app, exit_code);
+  heave::cli::add_reproduce_command(app, exit_code);
   heave::cli::add_evaluate_command(app, exit_code);
   heave::cli::add_bench_command(app, exit_code);
   try {

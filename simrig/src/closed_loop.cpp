@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "heave/common/error.hpp"
 #include "heave/simrig/sim_rig.hpp"
@@ -29,11 +30,36 @@ void step(SimRig& rig) {
   }
 }
 
+// The rig's trial as flap `flap`'s record; changed[seq - 1]: whether policy seq was a change.
+sim::FlapRecord to_record(const heave::trial_t& t, int flap, const sim::PlantConfig& plant_cfg,
+                          const std::vector<bool>& changed) {
+  sim::FlapRecord r;
+  r.flap = flap;
+  r.reward = t.reward;
+  r.distance_m = t.distance_m;
+  r.work_J = t.work_J;
+  r.mean_speed_mps = t.period_s > 0 ? t.distance_m / t.period_s : 0.0;
+  r.reynolds = r.mean_speed_mps * plant_cfg.wing_params.chord_m / plant_cfg.kinematic_viscosity_m2ps;
+  r.flags = static_cast<std::uint32_t>(t.flags);  // trial_t flags (docs/design.md §3.3)
+  const auto s = static_cast<std::size_t>(t.policy_seq);
+  if (s >= 1 && s <= changed.size() && !changed[s - 1])
+    r.flags &= ~static_cast<std::uint32_t>(heave::trial_t::POLICY_CHANGED);  // a re-send
+  return r;
+}
+
 }  // namespace
 
 std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
                                              const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
                                              ClosedLoopStats* stats) {
+  // The host's next policy at every boundary: the same one (a re-send).
+  return run_closed_loop(
+      plant_cfg, rig_cfg, [&w](int) -> const Waveform& { return w; }, flaps, warmup_flaps, kick_radps, stats);
+}
+
+std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
+                                             const PolicySchedule& schedule, int flaps, int warmup_flaps,
+                                             double kick_radps, ClosedLoopStats* stats) {
   SimRigOptions options;
   options.plant = plant_cfg;
   options.rig = rig_cfg;
@@ -48,33 +74,36 @@ std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, 
     step(rig);
   }
   if (stats) stats->centering_s = double(ticks) * dt;
-  std::int64_t seq = 1;
-  submit(rig, w, seq);
+  // changed[seq - 1]: whether policy seq is a new object of the schedule (else a re-send).
+  std::vector<bool> changed{true};
+  const Waveform* sent = &schedule(0);
+  submit(rig, *sent, 1);
   if (const auto d = rig.command(heave::command_t::START); !d.accepted) fail(rig, "command refused: " + d.reason);
   rig.plant().kick(kick_radps);
   for (int i = 0; i < 10 && rig.state() != heave::status_t::RUNNING; ++i, ++ticks) step(rig);  // applied next tick
   std::vector<sim::FlapRecord> out;
   const int total = warmup_flaps + flaps;
-  const auto period_ticks = static_cast<std::int64_t>(std::llround(w.period_s() / dt));
+  const auto period_ticks = static_cast<std::int64_t>(std::llround(sent->period_s() / dt));
   const auto max_ticks = ticks + (total + 2) * period_ticks;
   int done = 0;
   while (done < total) {
     if (rig.state() != heave::status_t::RUNNING || ++ticks > max_ticks) fail(rig, "the run stopped");
     step(rig);
-    if (rig.core().wants_next_policy()) submit(rig, w, ++seq);  // the host's next policy: the same one
+    if (rig.core().wants_next_policy()) {
+      const auto seq = static_cast<std::int64_t>(changed.size()) + 1;
+      const Waveform* next = &schedule(static_cast<int>(seq - 1));
+      if (next->period_s() != sent->period_s())  // the tick budget and the cycle assume one period
+        throw std::invalid_argument("run_closed_loop: the schedule's period " + std::to_string(seq - 1) + " lasts " +
+                                    std::to_string(next->period_s()) + " s, the others " +
+                                    std::to_string(sent->period_s()) + " s; all its policies must share one period");
+      changed.push_back(next != sent);
+      sent = next;
+      submit(rig, *next, seq);
+    }
     heave::trial_t t;
     while (rig.core().pop_trial(t)) {
       if (++done <= warmup_flaps) continue;
-      sim::FlapRecord r;
-      r.flap = done - warmup_flaps;
-      r.reward = t.reward;
-      r.distance_m = t.distance_m;
-      r.work_J = t.work_J;
-      r.mean_speed_mps = t.period_s > 0 ? t.distance_m / t.period_s : 0.0;
-      r.reynolds = r.mean_speed_mps * plant_cfg.wing_params.chord_m / plant_cfg.kinematic_viscosity_m2ps;
-      r.flags = static_cast<std::uint32_t>(t.flags);  // trial_t flags (docs/design.md §3.3)
-      if (t.policy_seq > 1) r.flags &= ~static_cast<std::uint32_t>(heave::trial_t::POLICY_CHANGED);  // a re-send
-      out.push_back(r);
+      out.push_back(to_record(t, done - warmup_flaps, plant_cfg, changed));
     }
   }
   if (stats) stats->ticks = ticks;

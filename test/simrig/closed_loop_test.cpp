@@ -87,6 +87,50 @@ TEST(ClosedLoop, AConstantWaveformIsAChangedPolicyOnTheFirstFlapOnly) {
   }
 }
 
+// A fixed schedule (sine, triangle, 3 flaps each): the rig changes policy exactly where the schedule
+// does, never late, and runs what it is given — each triangle hold ends on the side of the sine hold
+// before it that the two waveforms run alone (as many flaps from the start) put it.
+TEST(ClosedLoop, AScheduleChangesPolicyWhereItChangesAndRunsWhatItIsGiven) {
+  constexpr int kHold = 3, kWarmup = 2, kFlaps = 4 * kHold;
+  const Waveform s = sine();
+  const auto tri = Waveform::from_preset(Preset::Triangle, spec::kNominalPeriod_s, spec::kNominalAmplitude_m);
+  const auto is_tri = [](int flap_index) { return (flap_index / kHold) % 2 == 1; };  // 0-based, after warm-up
+  const PolicySchedule schedule = [&](int period) -> const Waveform& {
+    return period >= kWarmup && is_tri(period - kWarmup) ? tri : s;
+  };
+  const auto records = run_closed_loop(rigid(0.0), simulated_rig_config(), schedule, kFlaps, kWarmup, kKick_radps);
+  ASSERT_EQ(records.size(), static_cast<std::size_t>(kFlaps));
+  constexpr auto kChanged = static_cast<std::uint32_t>(heave::trial_t::POLICY_CHANGED);
+  constexpr auto kLate = static_cast<std::uint32_t>(heave::trial_t::POLICY_LATE);
+  for (int i = 0; i < kFlaps; ++i) {
+    const bool change = i > 0 ? is_tri(i) != is_tri(i - 1) : is_tri(0);
+    EXPECT_EQ((records[i].flags & kChanged) != 0, change) << "flap index " << i << " flags " << records[i].flags;
+    EXPECT_EQ(records[i].flags & kLate, 0u) << "flap index " << i;
+  }
+  const auto tri_alone = run_closed_loop(rigid(0.0), simulated_rig_config(), tri, 1, kWarmup + kHold, kKick_radps);
+  const auto sine_alone = run_closed_loop(rigid(0.0), simulated_rig_config(), s, 1, kWarmup + kHold, kKick_radps);
+  const double alone = tri_alone[0].reward - sine_alone[0].reward;
+  ASSERT_GT(std::abs(alone), 0.1 * sine_alone[0].reward) << "the two waveforms must earn clearly different rewards";
+  for (int hold = 1; hold < kFlaps / kHold; hold += 2) {
+    const int last_tri = hold * kHold + kHold - 1, last_sine = hold * kHold - 1;
+    EXPECT_GT((records[last_tri].reward - records[last_sine].reward) * alone, 0.0) << "hold " << hold;
+  }
+}
+
+TEST(ClosedLoop, AScheduleMixingPeriodsIsRefusedNamingThem) {
+  const Waveform s = sine();
+  const auto slow = Waveform::from_preset(Preset::Sine, 2.0 * spec::kNominalPeriod_s, spec::kNominalAmplitude_m);
+  const PolicySchedule schedule = [&](int period) -> const Waveform& { return period < 1 ? s : slow; };
+  try {
+    (void)run_closed_loop(rigid(0.0), simulated_rig_config(), schedule, 2, 0, kKick_radps);
+    FAIL() << "a schedule of 1 s and 2 s periods was run";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("share one period"), std::string::npos) << what;
+    EXPECT_NE(what.find("period 1 lasts 2.0"), std::string::npos) << "names the odd one: " << what;
+  }
+}
+
 TEST(ClosedLoop, AWaveformTheRigRejectsThrowsNamingTheRejection) {
   const double too_far = simulated_rig_config().limits.max_amplitude_m + 0.02;
   try {

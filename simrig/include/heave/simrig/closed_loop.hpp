@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <vector>
 
@@ -35,5 +36,16 @@ class PolicyRejected : public std::invalid_argument {
 std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
                                              const Waveform& w, int flaps, int warmup_flaps, double kick_radps,
                                              ClosedLoopStats* stats = nullptr);
+
+// A fixed schedule of policies instead of one waveform, as a host would send one trial's policy
+// after another but without a learner (heave reproduce's Fig. 5-3): period i (0 = the first warm-up
+// period) runs schedule(i), handed to the rig at the boundary before it (seq i + 1; the firmware
+// swaps its double buffer there). schedule(i) returning the same object as schedule(i - 1) is a
+// re-send, not a change: POLICY_CHANGED is kept only where the object changes. A period the rig ran
+// late (POLICY_LATE) ran the previous policy again. All policies must share one period.
+using PolicySchedule = std::function<const Waveform&(int period)>;
+std::vector<sim::FlapRecord> run_closed_loop(const sim::PlantConfig& plant_cfg, const rig::RigConfig& rig_cfg,
+                                             const PolicySchedule& schedule, int flaps, int warmup_flaps,
+                                             double kick_radps, ClosedLoopStats* stats = nullptr);
 
 }  // namespace heave::simrig
