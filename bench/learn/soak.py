@@ -162,9 +162,9 @@ def main():
     rows, next_block, block_t, block_f, block_cpu = [], args.block, t0, 0, {}
     stopped_early = False
     print("| flaps | wall s | flaps/s in block | " + " | ".join(f"CPU {n} ms/flap" for n in procs) + " | " +
-          " | ".join(f"RSS {n} MiB" for n in procs) + " | checkpoint B | events.lcmlog MiB | flaps.csv MiB |",
+          " | ".join(f"RSS {n} MiB" for n in procs) + " | checkpoint B | events.lcmlog MiB | flaps.csv MiB | session.log KiB |",
           flush=True)
-    print("|" + "---|" * (6 + 2 * len(procs)), flush=True)
+    print("|" + "---|" * (7 + 2 * len(procs)), flush=True)
     while True:
         done = main_proc.poll() is not None
         n = flaps.count()
@@ -183,6 +183,7 @@ def main():
             row["checkpoint_bytes"] = size(os.path.join(run, "checkpoint.toml"))
             row["events_mib"] = round(size(os.path.join(run, "events.lcmlog")) / 2**20, 1)
             row["flaps_csv_mib"] = round(size(os.path.join(run, "flaps.csv")) / 2**20, 1)
+            row["session_log_kib"] = round(size(os.path.join(run, "session.log")) / 2**10, 1)
             rows.append(row)
             print("| " + " | ".join(str(v) for v in row.values()) + " |", flush=True)
             block_t, block_f, next_block = now, at, next_block + args.block

@@ -156,7 +156,9 @@ std::int64_t Session::new_candidate() {
     const auto v = Waveform(p, config_.policy.period_s, config_.policy.amplitude_m).validate(config_.policy.limits);
     if (v.empty()) break;
     ++host_rejected_;
-    if (tries == 0 || host_rejected_ % 100 == 0)
+    // With the optimum on a limit, about every other draw is refused (docs/design.md §6.2): a note
+    // each time would grow session.log without bound, so the first and every 1000th are noted.
+    if (host_rejected_ == 1 || host_rejected_ % kNoteEveryHostRefusals == 0)
       note("host refused a draw (" + std::to_string(host_rejected_) + " so far): " + v.front().message);
     if (tries >= 50) break;  // let the rig have the last word and say why
     learner_->withdraw(c.ask);

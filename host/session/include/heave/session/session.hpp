@@ -45,6 +45,8 @@ namespace heave::session {
 // keeps refusing checks limits other than the host's, and the run would otherwise repeat one policy
 // for ever (§6.2).
 inline constexpr int kMaxRigRefusalsInARow = 20;
+// Draws the host refuses between two notes of it in session.log (the first is noted too).
+inline constexpr std::int64_t kNoteEveryHostRefusals = 1000;
 
 // The session's way out to the rig (LCM publish, or a simulated rig's submit_*).
 class RigPort {
