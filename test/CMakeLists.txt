@@ -28,7 +28,7 @@ endfunction()
 # One folder per library (the library's own units), then the suites that cross libraries.
 set(HEAVE_TEST_DIRS common canopen config auth sim firmware/core firmware/io simrig)
 if(HEAVE_BUILD_HOST)
-  list(APPEND HEAVE_TEST_DIRS host/learning host/session host/monitor host/bench)
+  list(APPEND HEAVE_TEST_DIRS host/learning host/session host/monitor host/bench host/sysid)
   list(APPEND HEAVE_TEST_DIRS host/cartpole host/reproduce)  # heave reproduce (docs/reproduce.md)
 endif()
 list(APPEND HEAVE_TEST_DIRS cli integration e2e vm browser lcmtypes hardening deploy cross format)

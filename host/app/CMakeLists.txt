@@ -11,6 +11,8 @@ add_executable(heave
   cmd_learn.cpp
   cmd_monitor.cpp
   cmd_plot.cpp
+  cmd_sysid.cpp
+  cmd_excite.cpp
   cmd_reproduce.cpp
   cmd_reshape.cpp
   cmd_simulate.cpp
@@ -19,6 +21,7 @@ add_executable(heave
 )
 target_compile_definitions(heave PRIVATE HEAVE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(heave PRIVATE heave_reproduce)  # heave reproduce (docs/reproduce.md)
+target_link_libraries(heave PRIVATE heave_sysid)  # heave sysid, heave excite (docs/sysid.md)
 target_link_libraries(heave PRIVATE heave_bench heave_simrig heave_monitor heave_session heave_learning heave_sim heave_rig_core
                       heave_auth heave_common heave_lcmtypes lcm::lcm CLI11::CLI11 heave_warnings)
 # Where the README, scripts/demo.sh and the docs say it is: <build>/host/heave.

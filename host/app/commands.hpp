@@ -44,6 +44,8 @@ void add_learn_command(CLI::App& app, int& exit_code);          // cmd_learn.cpp
 void add_demo_command(CLI::App& app, int& exit_code);           // cmd_demo.cpp (e2e)
 void add_monitor_command(CLI::App& app, int& exit_code);        // cmd_monitor.cpp (browser)
 void add_plot_command(CLI::App& app, int& exit_code);           // cmd_plot.cpp (e2e)
+void add_sysid_command(CLI::App& app, int& exit_code);          // cmd_sysid.cpp (sysid)
+void add_excite_command(CLI::App& app, int& exit_code);         // cmd_excite.cpp (sysid)
 void add_rig_status_command(CLI::App& app, int& exit_code);     // cmd_deploy.cpp (deploy)
 void add_keygen_command(CLI::App& app, int& exit_code);         // cmd_keygen.cpp (hardening)
 void add_simulate_command(CLI::App& app, int& exit_code);       // cmd_simulate.cpp (sim)

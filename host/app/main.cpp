@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   heave::cli::add_monitor_command(app, exit_code);
   heave::cli::add_demo_command(app, exit_code);
   heave::cli::add_plot_command(app, exit_code);
+  heave::cli::add_sysid_command(app, exit_code);
+  heave::cli::add_excite_command(app, exit_code);
   heave::cli::add_rig_status_command(app, exit_code);
   heave::cli::add_keygen_command(app, exit_code);
   heave::cli::add_simulate_command(app, exit_code);

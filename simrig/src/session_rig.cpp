@@ -11,6 +11,7 @@ SimRigOptions sim_rig_options(const SessionRigOptions& o) {
   s.plant.seed = o.seed;
   s.plant.noise_level = o.noise_level;
   s.rig = simulated_rig_config();
+  s.rig.link.raw_samples = o.raw;
   s.bus_name = "heave-session-rig";
   return s;
 }
@@ -18,7 +19,11 @@ SimRigOptions sim_rig_options(const SessionRigOptions& o) {
 }  // namespace
 
 SessionRig::SessionRig(const SessionRigOptions& options)
-    : options_(options), rig_(std::make_unique<SimRig>(sim_rig_options(options))) {}
+    : options_(options), rig_(std::make_unique<SimRig>(sim_rig_options(options))) {
+  batch_.samples.resize(heave::raw_batch_t::MAX_SAMPLES);
+  batch_.n = 0;  // lcm-gen leaves it uninitialised
+  batch_.utime = 0;
+}
 SessionRig::~SessionRig() = default;
 
 void SessionRig::send_policy(const heave::policy_t& msg) {
@@ -32,6 +37,17 @@ void SessionRig::send_policy(const heave::policy_t& msg) {
 void SessionRig::send_command(const heave::command_t& msg) { rig_->core().submit_command(msg); }
 
 double SessionRig::sim_time_s() const { return rig_->sim_time_s(); }
+
+// As heave-rig's LCM link does (firmware/io/src/lcm_link.cpp): full batches as they fill.
+void SessionRig::drain_raw(session::Session& session) {
+  rig::RigCore& core = rig_->core();
+  while (core.pop_raw(batch_.samples[static_cast<std::size_t>(batch_.n)])) {
+    if (++batch_.n < heave::raw_batch_t::MAX_SAMPLES) continue;
+    batch_.utime = batch_.samples.back().utime;
+    session.on_raw(batch_);
+    batch_.n = 0;
+  }
+}
 
 bool SessionRig::run(session::Session& session, double max_sim_s) {
   rig::RigCore& core = rig_->core();
@@ -48,6 +64,7 @@ bool SessionRig::run(session::Session& session, double max_sim_s) {
       kicked = true;
     }
     const double t = sim_time_s();
+    drain_raw(session);
     while (core.pop_trial(trial)) session.on_trial(trial, t);
     if (rig_->loop().iterations() % options_.status_every_ticks == 0) {
       session.on_status(core.status_snapshot(), t);
@@ -55,7 +72,16 @@ bool SessionRig::run(session::Session& session, double max_sim_s) {
     }
   }
   // Let the rig finish its stop so the last period's trial is not left behind.
-  for (int i = 0; i < 100; ++i) rig_->step_rt();
+  const double end_s = sim_time_s() + options_.after_finish_s;
+  while (sim_time_s() < end_s) {
+    rig_->step_rt();
+    drain_raw(session);
+  }
+  if (batch_.n > 0) {  // the partial batch that ends the drain (on_raw reads n of the samples)
+    batch_.utime = batch_.samples[static_cast<std::size_t>(batch_.n - 1)].utime;
+    session.on_raw(batch_);
+    batch_.n = 0;
+  }
   return true;
 }
 

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -121,6 +122,45 @@ TEST(SessionRig, TheSameSeedRunsBitForBitAndAnotherDoesNot) {
   EXPECT_EQ(std::bit_cast<std::uint64_t>(a.sim_time_s), std::bit_cast<std::uint64_t>(b.sim_time_s));
   ASSERT_FALSE(c.trials.empty());
   EXPECT_NE(a.trials.back().reward, c.trials.back().reward) << "the plant's noise seed must matter";
+}
+
+// As heave-rig --raw: every tick's sample reaches Session::on_raw, whose [log] filter keeps them all
+// at raw_every_flaps = 1, in tick order with no gap, and the measured signals are the plant's.
+TEST(SessionRig, EveryTicksRawSampleReachesTheRunDirectory) {
+  const fs::path d = fs::temp_directory_path() / ("heave_session_rig_raw_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  session::LearnConfig c = learn_config();
+  c.stop.max_flaps = 3;
+  c.log.raw_every_flaps = 1;
+  SessionRigOptions o;
+  o.noise_level = 0.0;
+  o.after_finish_s = 2.0;
+  SessionRig rig(o);
+  {
+    auto dir = session::RunDirectory::create(d, c);
+    dir->set_durable(false);
+    session::Session s(c, dir.get(), rig, nullptr);
+    ASSERT_TRUE(rig.run(s, 200.0));
+  }
+  const auto raw = session::RunDirectory::read_raw(d / session::RunDirectory::kLogFile);
+  fs::remove_all(d);
+  ASSERT_GT(raw.size(), 1000u);
+  const double ticks = rig.sim_time_s() / rig_spec::kTick_s;
+  EXPECT_NEAR(static_cast<double>(raw.size()), ticks, 2.0) << "every tick, the stop's 2 s too";
+  double max_abs_z = 0.0, max_abs_force = 0.0;
+  constexpr std::int8_t kRunning = heave::status_t::RUNNING;
+  int running = 0;
+  for (std::size_t i = 1; i < raw.size(); ++i) {
+    EXPECT_EQ(raw[i].tick, raw[i - 1].tick + 1) << i;
+    if (raw[i].state != kRunning) continue;  // z is centred once centring has found the centre
+    max_abs_z = std::max(max_abs_z, std::abs(raw[i].z_m));
+    max_abs_force = std::max(max_abs_force, std::abs(raw[i].force_N));
+    ++running;
+  }
+  EXPECT_GT(running, 3000) << "priming's and the budget's flaps";
+  EXPECT_NEAR(max_abs_z, rig_spec::kNominalAmplitude_m, 0.2 * rig_spec::kNominalAmplitude_m);
+  EXPECT_GT(max_abs_force, 0.1) << "the load cell feels the flapping";
+  EXPECT_NE(raw.back().state, kRunning) << "the stop after the session is logged";
 }
 
 TEST(SessionRig, ARefusedPolicyIsCountedWithTheRigsReason) {

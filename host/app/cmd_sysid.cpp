@@ -1,0 +1,92 @@
+// heave sysid: fit the plant's physical parameters to a tank from its runs' 1 kHz raw samples
+// (docs/sysid.md). Flags, then heave/sysid's load_runs, fit and outputs.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "heave/sim/plant_file.hpp"
+#include "heave/sysid/fit.hpp"
+#include "heave/sysid/fit_output.hpp"
+#include "heave/sysid/log_data.hpp"
+
+#include "commands.hpp"
+
+namespace heave::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SysidOptions {
+  std::vector<std::string> runs;
+  std::string plant, out, plot;
+  bool no_plot = false, progress = false;
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("--plant: cannot read " + path + " (expected a plant file: sim/plants/rigid.toml)");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void run_sysid(const SysidOptions& o, int& exit_code) {
+  const std::string start_text = read_text(o.plant);
+  sim::PlantConfig start;
+  try {
+    start = sim::parse_plant_file(start_text, o.plant);
+  } catch (const heave::Error& e) {
+    throw UsageError(std::string("--plant: ") + e.what());
+  }
+  sysid::LogData data;
+  try {
+    data = sysid::load_runs(std::vector<fs::path>(o.runs.begin(), o.runs.end()));
+  } catch (const sysid::DataError& e) {
+    throw UsageError(e.what());
+  }
+  std::printf("heave sysid: %zu segment(s), %.1f s of raw samples, %lld flaps; fitting from %s\n", data.segments.size(),
+              static_cast<double>(data.samples) * 1e-3, static_cast<long long>(data.trials), o.plant.c_str());
+  std::fflush(stdout);
+  sysid::FitOptions fo;
+  fo.progress = o.progress;
+  const sysid::FitResult r = sysid::fit(start, data, fo);
+  std::printf("%s", sysid::fit_report(r).c_str());
+  if (r.not_identifiable().size() == r.estimates.size())
+    throw UsageError(
+        "the runs identify none of the parameters (listed above); nothing written: record an "
+        "excitation with `heave excite` and fit that");
+  const std::string text = sysid::fitted_plant_text(start_text, r);
+  {
+    std::ofstream out(o.out);
+    if (!(out << text)) throw heave::Error("cannot write " + o.out);
+  }
+  std::printf("heave sysid: wrote %s\n", o.out.c_str());
+  if (!o.no_plot) {
+    const fs::path png =
+        o.plot.empty() ? fs::path(fs::path(o.out).replace_extension("").string() + "_fit.png") : fs::path(o.plot);
+    sysid::plot_fit(r.fitted, data, png);  // OutputError: gnuplot failed (exit 1)
+    std::printf("heave sysid: wrote %s\n", png.c_str());
+  }
+  exit_code = heave::exit_code::kSuccess;
+}
+
+}  // namespace
+
+void add_sysid_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SysidOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sysid", "Fit the plant's physical parameters to a tank from runs' raw samples (Ceres; docs/sysid.md)");
+  cmd->add_option("runs", o->runs, "run directories with raw samples (heave excite, heave learn with --raw)")
+      ->required();
+  cmd->add_option("--plant", o->plant, "the start plant file (e.g. sim/plants/rigid.toml)")->required();
+  cmd->add_option("--out", o->out, "the fitted plant file to write (heave-sim, heave demo --plant read it)")
+      ->required();
+  cmd->add_option("--plot", o->plot, "PNG of measured vs predicted force and wing speed (default: OUT_fit.png)");
+  cmd->add_flag("--no-plot", o->no_plot, "no PNG");
+  cmd->add_flag("--progress", o->progress, "Ceres' iterations on stdout");
+  cmd->callback([o, &exit_code] { run_sysid(*o, exit_code); });
+}
+
+}  // namespace heave::cli

@@ -1,0 +1,73 @@
+// The fit (docs/sysid.md §3): Ceres' Levenberg-Marquardt over the parameters of model.hpp, each
+// scaled by its START value, inside its physical bounds; residuals = measured minus predicted,
+// divided by each signal's robust noise scale, under a Huber loss; derivatives by central
+// differences of whole segment simulations (the plant has no analytic Jacobian).
+//
+// Standard errors come from ceres::Covariance, scaled by the residuals' variance and by their
+// integrated autocorrelation time (turbulence makes neighbouring samples far from independent).
+// A parameter is not identifiable — reported so, and kept at its START value — when
+//  - its conditional standard error (every other parameter held) exceeds max_conditional_rel_se
+//    of its value: the data barely feel it;
+//  - it carries the weakest direction of a rank-deficient covariance; or
+//  - its standard error exceeds max_relative_se of its value; or
+//  - its estimate lies on a physical bound.
+// Each such parameter is dropped one at a time and the rest fitted again.
+// Pairs with |correlation| > correlation_warning are warned about.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "heave/sim/plant.hpp"
+#include "heave/sysid/log_data.hpp"
+#include "heave/sysid/model.hpp"
+
+namespace heave::sysid {
+
+struct FitOptions {
+  std::vector<Param> params = {Param::BaseDrag,       Param::SeparatedLift, Param::SeparatedDrag, Param::AddedMass,
+                               Param::BearingViscous, Param::SlipRing,      Param::WakeDecay,     Param::SpinDown};
+  int max_iterations = 15;               // per solve
+  double huber_delta = 2.0;              // in units of each signal's noise scale
+  double max_conditional_rel_se = 0.05;  // sensitivity threshold (relative standard error, others held)
+  double max_relative_se = 0.5;          // beyond: 2 standard errors exceed the value itself
+  double correlation_warning = 0.9;
+  double relative_step = 1e-2;  // central differences (the wake's bins make finer steps rough)
+  int threads = 2;              // segments evaluated in parallel
+  bool progress = false;        // Ceres' per-iteration lines on stdout
+};
+
+struct Estimate {
+  Param param;
+  double start = 0.0, value = 0.0, se = 0.0;  // se: NaN when not identifiable
+  bool identifiable = true;
+  std::string reason;  // why not
+};
+
+struct Correlation {
+  Param a, b;
+  double r = 0.0;
+};
+
+struct FitResult {
+  sim::PlantConfig fitted;              // START with the identifiable estimates and the noise level
+  std::vector<Estimate> estimates;      // in FitOptions::params' order
+  std::vector<Correlation> correlated;  // |r| > correlation_warning
+  // The load-cell noise (rms at the log's noise level) from the force residual's tick-to-tick
+  // differences while the plate is at rest; not identifiable without kMinRestTicks of rest.
+  double noise_N = 0.0, noise_se_N = 0.0;
+  bool noise_identifiable = false;
+  int rest_ticks = 0;
+  double force_scale_N = 0.0, rate_scale_radps = 0.0;  // robust residual scales at the end
+  double start_rms_force_N = 0.0, rms_force_N = 0.0, start_rms_rate_radps = 0.0, rms_rate_radps = 0.0;
+  double autocorrelation_ticks = 1.0;  // integrated autocorrelation time of the residuals [residual samples]
+  int residuals = 0, iterations = 0;
+  double seconds = 0.0;
+  std::vector<Param> not_identifiable() const;
+};
+
+inline constexpr int kMinRestTicks = 500;
+
+FitResult fit(const sim::PlantConfig& start, const LogData& data, const FitOptions& options = {});
+
+}  // namespace heave::sysid

@@ -1,0 +1,105 @@
+// SegmentModel (model.hpp): driven with the measured z of a noise-free excitation of the same
+// plant, the model reproduces the logged load-cell force and wing speed closely, and a plant with
+// another added mass or drag does not: the residuals are what a fit can work on.
+#include "heave/sysid/model.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "heave/common/rig_spec.hpp"
+#include "heave/sim/plant_file.hpp"
+#include "heave/sysid/excite.hpp"
+
+namespace heave::sysid {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kForceFloor = 0.015;  // of the force's rms
+// A difference of two angles each rounded to 1/5000 rev: rms q / sqrt(6) over kRateWindowTicks.
+const double kRateQuantisation_radps =
+    2.0 * std::numbers::pi / rig_spec::kRotaryCountsPerRev / std::sqrt(6.0) / (kRateWindowTicks * rig_spec::kTick_s);
+constexpr double kQuantisationMargin = 1.15;
+
+LogData noise_free_log(const sim::PlantConfig& plant, int flaps) {
+  const fs::path dir = fs::temp_directory_path() / ("heave_sysid_model_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ExciteOptions eo;
+  eo.flaps = flaps;
+  eo.spin_down_s = 10.0;
+  const ExciteResult r = excite_in_process(plant, dir, eo, 0.0);
+  EXPECT_TRUE(r.ok) << r.outcome;
+  LogData d = load_runs({dir});
+  fs::remove_all(dir);
+  return d;
+}
+
+double rms(const std::vector<double>& v, std::size_t from, std::size_t to) {
+  double s = 0.0;
+  for (std::size_t i = from; i < to; ++i) s += v[i] * v[i];
+  return std::sqrt(s / static_cast<double>(to - from));
+}
+
+struct Misfit {
+  double force_N, rate_radps, force_signal_N, rate_signal_radps;
+};
+
+Misfit misfit(const SegmentModel& m, const sim::PlantConfig& plant) {
+  std::vector<double> r(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals()));
+  m.residuals(plant, r.data());
+  const auto nf = static_cast<std::size_t>(m.force_residuals());
+  const Prediction p = m.predict(plant);
+  std::vector<double> rate, force;
+  for (double v : p.measured_rate_radps)
+    if (!std::isnan(v)) rate.push_back(v);
+  for (double v : p.measured_force_N)
+    if (!std::isnan(v)) force.push_back(v);
+  return {rms(r, 0, nf), rms(r, nf, r.size()), rms(force, 0, force.size()), rms(rate, 0, rate.size())};
+}
+
+TEST(SegmentModel, ReproducesANoiseFreeLogOfTheSamePlant) {
+  const sim::PlantConfig plant = sim::shipped_plant(sim::Wing::Rigid);
+  const LogData d = noise_free_log(plant, 12);
+  ASSERT_EQ(d.segments.size(), 1u) << "one stretch from the end of centring to the end of the spin-down";
+  const SegmentModel m(d.segments.front());
+  EXPECT_GT(m.duration_s(), 30.0);
+  EXPECT_GT(m.rest_ticks().size(), 5000u) << "the spin-down holds the plate still";
+  const Misfit f = misfit(m, plant);
+  std::printf("force rms %.4g of %.4g N, rate rms %.4g of %.4g rad/s\n", f.force_N, f.force_signal_N, f.rate_radps,
+              f.rate_signal_radps);
+  EXPECT_GT(f.force_signal_N, 0.3);
+  EXPECT_GT(f.rate_signal_radps, 0.5);
+  // The floor (docs/sysid.md §1): z-ddot timed like the rig's drive leaves 1.1 % of the force
+  // (2.6 % when it was centred on the sample); the wing speed's is the rotary encoder's own
+  // quantisation, which the model's exact angle does not share.
+  EXPECT_LT(f.force_N, kForceFloor * f.force_signal_N);
+  EXPECT_LT(f.rate_radps, kQuantisationMargin * kRateQuantisation_radps);
+  // Another plant misfits by much more: the residuals feel the parameters.
+  sim::PlantConfig other = plant;
+  set(other, Param::AddedMass, 1.3 * get(plant, Param::AddedMass));
+  set(other, Param::BaseDrag, 1.3 * get(plant, Param::BaseDrag));
+  const Misfit g = misfit(m, other);
+  EXPECT_GT(g.force_N, 3.0 * f.force_N);
+  EXPECT_GT(g.rate_radps, 3.0 * f.rate_radps);
+}
+
+TEST(SegmentModel, ParametersRoundTripThroughThePlantConfigWithinTheirBounds) {
+  sim::PlantConfig c = sim::shipped_plant(sim::Wing::Rigid);
+  for (const ParamInfo& p : param_table()) {
+    EXPECT_LT(p.lo, get(c, p.id)) << p.key << ": the shipped value lies inside the bounds";
+    EXPECT_GT(p.hi, get(c, p.id)) << p.key;
+    set(c, p.id, 0.5 * (p.lo + p.hi));
+    EXPECT_EQ(get(c, p.id), 0.5 * (p.lo + p.hi)) << p.key;
+    EXPECT_EQ(&info(p.id), &p);
+  }
+}
+
+}  // namespace
+}  // namespace heave::sysid

@@ -1,0 +1,100 @@
+// Recovery (docs/sysid.md §3): three seeded plants whose fitted parameters are perturbed 20-50 %
+// away from sim/plants/rigid.toml (each by a factor the fit never sees) run `heave excite`'s
+// excitation in-process at noise level 1; the fit starts from the shipped rigid plant. Every
+// identifiable estimate must lie within 10 % or within 2 standard errors of the truth, the noise
+// level too, and the fitted model must predict the noise-free reward (steady_reward) of 5
+// waveforms the fit never saw within 3 % of the true plant's.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "heave/sim/plant_file.hpp"
+#include "heave/sim/prescribed_run.hpp"
+#include "heave/sysid/excite.hpp"
+#include "heave/sysid/fit.hpp"
+#include "heave/sysid/fit_output.hpp"
+#include "heave/sysid/log_data.hpp"
+
+namespace heave::sysid {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kMinPerturbation = 0.2, kMaxPerturbation = 0.5;
+constexpr double kEstimateTolerance = 0.10;  // relative, or
+constexpr double kStandardErrors = 2.0;
+constexpr double kRewardTolerance = 0.03;
+constexpr int kExciteFlaps = 60;
+
+// Each fitted parameter times (1 +- u), u uniform in [0.2, 0.5], the sign random too.
+sim::PlantConfig perturbed(std::uint64_t seed) {
+  sim::PlantConfig c = sim::shipped_plant(sim::Wing::Rigid);
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(kMinPerturbation, kMaxPerturbation);
+  std::bernoulli_distribution up(0.5);
+  for (const ParamInfo& p : param_table()) set(c, p.id, get(c, p.id) * (up(g) ? 1.0 + u(g) : 1.0 - u(g)));
+  c.load_cell_noise_N *= up(g) ? 1.0 + u(g) : 1.0 - u(g);
+  return c;
+}
+
+// Five waveforms of the rig's range, none the excitation's sine start or one of its draws.
+std::vector<Waveform> held_out_waveforms() {
+  return {Waveform::from_preset(Preset::Triangle, 1.0, 0.05), Waveform::from_preset(Preset::Square, 1.0, 0.05),
+          Waveform({0.3, 0.8, 1.0, 0.8, 0.3}, 1.0, 0.05), Waveform({0.1, 0.5, 1.0, 0.9, 0.4}, 1.0, 0.05),
+          Waveform::from_preset(Preset::Triangle, 1.0, 0.035)};
+}
+
+void check_recovery(std::uint64_t seed) {
+  const sim::PlantConfig truth = perturbed(seed);
+  const fs::path dir =
+      fs::temp_directory_path() / ("heave_sysid_recovery_" + std::to_string(::getpid()) + "_" + std::to_string(seed));
+  fs::remove_all(dir);
+  ExciteOptions eo;
+  eo.flaps = kExciteFlaps;
+  eo.seed = seed;
+  const ExciteResult ex = excite_in_process(truth, dir, eo);
+  ASSERT_TRUE(ex.ok) << ex.outcome;
+  const LogData data = load_runs({dir});
+  fs::remove_all(dir);
+  FitOptions fo;
+  fo.progress = std::getenv("HEAVE_SYSID_PROGRESS") != nullptr;
+  const FitResult r = fit(sim::shipped_plant(sim::Wing::Rigid), data, fo);
+  std::printf("seed %llu:\n%s", static_cast<unsigned long long>(seed), fit_report(r).c_str());
+  int identified = 0;
+  for (const Estimate& e : r.estimates) {
+    const double t = get(truth, e.param);
+    std::printf("  %-24s truth %.6g  estimate %.6g  (%+.1f %%)\n", std::string(info(e.param).key).c_str(), t, e.value,
+                100.0 * (e.value / t - 1.0));
+    if (!e.identifiable) {
+      EXPECT_EQ(e.value, e.start) << info(e.param).key << " is kept at START when not identifiable";
+      continue;
+    }
+    ++identified;
+    const double err = std::abs(e.value - t);
+    EXPECT_TRUE(err <= kEstimateTolerance * t || err <= kStandardErrors * e.se)
+        << info(e.param).key << ": estimate " << e.value << " +- " << e.se << ", truth " << t;
+  }
+  EXPECT_GE(identified, 4) << "the excitation identifies at least the force model";
+  ASSERT_TRUE(r.noise_identifiable) << "the spin-down holds the plate at rest";
+  const double noise_err = std::abs(r.noise_N - truth.load_cell_noise_N);
+  EXPECT_TRUE(noise_err <= kEstimateTolerance * truth.load_cell_noise_N || noise_err <= kStandardErrors * r.noise_se_N)
+      << "noise " << r.noise_N << " +- " << r.noise_se_N << ", truth " << truth.load_cell_noise_N;
+  for (const Waveform& w : held_out_waveforms()) {
+    const double rt = sim::steady_reward(truth, w), rf = sim::steady_reward(r.fitted, w);
+    std::printf("  reward: truth %.5g fitted %.5g (%+.2f %%)\n", rt, rf, 100.0 * (rf / rt - 1.0));
+    EXPECT_NEAR(rf, rt, kRewardTolerance * std::abs(rt));
+  }
+}
+
+TEST(Recovery, PlantA) { check_recovery(11); }
+TEST(Recovery, PlantB) { check_recovery(22); }
+TEST(Recovery, PlantC) { check_recovery(33); }
+
+}  // namespace
+}  // namespace heave::sysid

@@ -1,0 +1,62 @@
+#!/bin/bash
+# heave excite + heave sysid through the CLI (docs/sysid.md): a short in-process excitation, a fit
+# whose plant file heave simulate reads unchanged, and the refusals with exit 2 and nothing written:
+# a log with no raw samples, a cut log, a missing run.
+set -euo pipefail
+heave=$1
+plant=$2
+work=$3
+rm -rf "$work" && mkdir -p "$work"
+cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$heave" excite --wing rigid --flaps 8 --spin-down 10 --seed 3 --out run > excite.out || fail "excite: $(cat excite.out)"
+grep -q "finished" excite.out || fail "excite did not finish: $(cat excite.out)"
+
+"$heave" sysid run --plant "$plant" --out fitted.toml > sysid.out 2>&1 || fail "sysid: $(cat sysid.out)"
+grep -q "added_mass_coeff" sysid.out || fail "no estimate printed: $(cat sysid.out)"
+grep -q "+-" sysid.out || fail "no standard error printed: $(cat sysid.out)"
+[ -s fitted.toml ] || fail "no fitted.toml"
+[ -s fitted_fit.png ] || fail "no plot"
+grep -q "heave sysid:" fitted.toml || fail "fitted.toml says nothing of the fit"
+"$heave" simulate --plant fitted.toml --preset sine --prescribed --flaps 2 > simulate.out || fail "heave simulate refuses fitted.toml"
+
+# The same run with its HEAVE_RAW events taken out (LCM event log framing: docs/sysid.md §2).
+mkdir -p noraw && cp run/config.toml noraw/
+python3 - run/events.lcmlog noraw/events.lcmlog <<'PY'
+import struct, sys
+src = open(sys.argv[1], 'rb').read()
+out, at = bytearray(), 0
+while at < len(src):
+    sync, num, ts, clen, dlen = struct.unpack('>IqqII', src[at:at + 28])
+    channel = src[at + 28:at + 28 + clen]
+    end = at + 28 + clen + dlen
+    if channel != b'HEAVE_RAW':
+        out += src[at:end]
+    at = end
+open(sys.argv[2], 'wb').write(out)
+PY
+set +e
+"$heave" sysid noraw --plant "$plant" --out noraw.toml > noraw.out 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "no raw samples: exit $rc, expected 2: $(cat noraw.out)"
+grep -q "noraw/events.lcmlog: no raw samples" noraw.out || fail "message does not name the file and the fault: $(cat noraw.out)"
+grep -q "heave excite" noraw.out || fail "no hint of heave excite: $(cat noraw.out)"
+[ ! -e noraw.toml ] || fail "noraw.toml written"
+
+mkdir -p cut && cp run/config.toml cut/
+size=$(stat -c %s run/events.lcmlog)
+head -c $((size - 100)) run/events.lcmlog > cut/events.lcmlog
+set +e
+"$heave" sysid cut --plant "$plant" --out cut.toml > cut.out 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "cut log: exit $rc, expected 2: $(cat cut.out)"
+grep -q "cut/events.lcmlog: the event log is cut" cut.out || fail "message does not say the log is cut: $(cat cut.out)"
+[ ! -e cut.toml ] || fail "cut.toml written"
+
+set +e
+"$heave" sysid missing --plant "$plant" --out missing.toml > missing.out 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "missing run: exit $rc, expected 2"
+grep -q "missing/events.lcmlog: no event log" missing.out || fail "missing run not named: $(cat missing.out)"
+echo "sysid CLI: ok"
