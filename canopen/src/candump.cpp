@@ -66,6 +66,8 @@ bool parse_frame(std::string_view fr, can_frame& f, std::string* why) {
   if (!data.empty() && data.front() == '#')
     return set_why(why, "frame '" + std::string(fr) + "' is a CAN FD frame (##); only classic CAN frames are read");
   if (!data.empty() && (data.front() == 'R' || data.front() == 'r')) {
+    if ((f.can_id & CAN_ERR_FLAG) != 0)  // can-utils never writes one: an error frame carries data
+      return set_why(why, "error frame '" + std::string(fr) + "' cannot be a remote frame (ID#R)");
     f.can_id |= CAN_RTR_FLAG;
     if (data.size() == 2 && data[1] >= '0' && data[1] <= '8')
       f.can_dlc = static_cast<std::uint8_t>(data[1] - '0');
@@ -122,6 +124,7 @@ std::size_t format_candump(const can_frame& f, std::int64_t time_us, std::string
   buf[n++] = '#';
   if ((f.can_id & CAN_RTR_FLAG) != 0 && (f.can_id & CAN_ERR_FLAG) == 0) {
     buf[n++] = 'R';
+    if (dlc > 0) buf[n++] = kHex[dlc];  // can-utils writes a remote frame's non-zero DLC: ID#R3
   } else {
     for (std::uint8_t i = 0; i < dlc; ++i) {
       buf[n++] = kHex[f.data[i] >> 4];
