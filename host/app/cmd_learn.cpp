@@ -1,11 +1,14 @@
 // heave learn: an online learning run against a rig (or heave-sim + heave-rig) over LCM.
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "heave/auth/auth.hpp"
+#include "heave/bench/model_prior.hpp"
 #include "heave/common/clock.hpp"
 #include "heave/monitor/monitor.hpp"
 #include "heave/session/lcm_session.hpp"
@@ -26,6 +29,7 @@ struct LearnOptions {
   std::string out_dir;
   std::string resume_dir;
   std::string key_file;
+  std::string prior;  // --prior FITTED.toml (docs/design.md §6.5)
   int flaps = 0;
   bool quiet = false;
   std::string monitor;  // --monitor [ADDR]: heave monitor in-process (docs/monitor.md)
@@ -67,13 +71,37 @@ bool plan_resume(heave::session::RunDirectory& dir, int flaps) {
   return true;
 }
 
+// [prior] / --prior (docs/design.md §6.5): the model is solved before the run directory exists, so a
+// bad plant file stops the run before anything moves; config.toml then holds the solved prior.
+std::optional<heave::bench::ModelPrior> solve_prior(const LearnOptions& o, heave::session::LearnConfig& cfg) {
+  namespace fs = std::filesystem;
+  if (!o.prior.empty()) {
+    cfg.prior.path = fs::absolute(o.prior).string();
+    cfg.prior.solved = false;  // the flag names a model to solve, whatever the config held
+  } else if (!cfg.prior.path.empty() && fs::path(cfg.prior.path).is_relative()) {
+    cfg.prior.path = (fs::absolute(o.config_path).parent_path() / cfg.prior.path).string();  // like key_file
+  }
+  if (cfg.prior.path.empty() || cfg.prior.solved) return std::nullopt;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto prior = heave::bench::prior_from_file(cfg.prior.path, cfg);
+  std::printf("heave learn: prior %s: the model's optimum %.4f (its start %.4f), %d + %d evaluations in %.1f s\n",
+              cfg.prior.path.c_str(), prior.reward, prior.start_reward, prior.optimiser_evaluations,
+              prior.difference_evaluations,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return prior;
+}
+
 void run_learn(const LearnOptions& o, int& exit_code) {
   using namespace heave::session;
   if (o.resume_dir.empty() && (o.config_path.empty() || o.out_dir.empty()))
     throw UsageError("give --config FILE and --out RUN_DIR for a new run, or --resume RUN_DIR to continue one");
   if (!o.resume_dir.empty() && !o.config_path.empty())
     throw UsageError("--resume continues with the config stored in the run directory; drop --config");
+  if (!o.resume_dir.empty() && !o.prior.empty())
+    throw UsageError(
+        "--resume continues with the prior stored in the run directory (config.toml [prior]); drop --prior");
   std::unique_ptr<RunDirectory> dir;
+  std::optional<heave::bench::ModelPrior> prior;
   try {
     if (o.resume_dir.empty()) {
       LearnConfig cfg = load_config(o.config_path);
@@ -86,7 +114,9 @@ void run_learn(const LearnOptions& o, int& exit_code) {
       else if (!cfg.link.key_file.empty())
         cfg.link.key_file = (fs::absolute(o.config_path).parent_path() / cfg.link.key_file).string();
       check_key_file(cfg.link.key_file);  // a bad key stops here, before the run directory exists
+      prior = solve_prior(o, cfg);
       dir = RunDirectory::create(o.out_dir, cfg);
+      if (prior) dir->write_prior(heave::bench::to_toml(*prior, cfg.prior.path));
     } else {
       dir = RunDirectory::open_existing(o.resume_dir);
       if (!plan_resume(*dir, o.flaps)) return;  // finished: said so, the rig stays still
@@ -151,6 +181,9 @@ void add_learn_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--flaps", opt->flaps, "flap budget (overrides stop.max_flaps)")->check(CLI::PositiveNumber);
   cmd->add_option("--key-file", opt->key_file,
                   "HMAC-SHA256 key (hex, mode 600) to sign policies/commands with (the rig's link.key_file)");
+  cmd->add_option("--prior", opt->prior,
+                  "a fitted plant file (heave sysid --out): start from the model's noise-free optimum and reshape "
+                  "from its gradient and curvature (learn.toml [prior], docs/design.md §6.5)");
   cmd->add_flag("--quiet", opt->quiet, "no progress lines");
   cmd->add_option("--monitor", opt->monitor, "serve heave monitor's page in-process on ADDR (default 127.0.0.1:8080)")
       ->expected(0, 1)

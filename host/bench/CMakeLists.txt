@@ -7,6 +7,8 @@ add_library(heave_bench
   src/evaluate_service.cpp
   src/yardsticks.cpp
   src/fig44_protocol.cpp
+  src/model_prior.cpp  # heave learn / heave demo --prior (docs/design.md §6.5)
+  src/optimum_tracker.cpp
 )
 target_include_directories(heave_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(heave_bench PUBLIC heave_simrig heave_session heave_learning heave_sim heave_common

@@ -5,6 +5,7 @@ add_library(heave_sysid
   src/log_data.cpp
   src/model.cpp
   src/fit.cpp
+  src/residual_stats.cpp
   src/fit_output.cpp
   src/excite.cpp
 )

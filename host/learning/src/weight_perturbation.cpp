@@ -32,6 +32,12 @@ void check_config(const WeightPerturbationConfig& c) {
                                 " must be in [0, 1)");
   if (c.first_reshaped_trial < 2)
     throw std::invalid_argument("WeightPerturbation: first reshaped trial must be ≥ 2 (the estimate needs a trial)");
+  if (c.prior_gradient.size() != 0 && (c.prior_gradient.size() != n || !c.prior_gradient.allFinite()))
+    throw std::invalid_argument("WeightPerturbation: the prior gradient must be empty or N = " + std::to_string(n) +
+                                " finite values");
+  if (!(c.prior_trials > 0.0) || !std::isfinite(c.prior_trials))
+    throw std::invalid_argument("WeightPerturbation: prior trials n0 = " + std::to_string(c.prior_trials) +
+                                " must be finite and > 0");
 }
 
 std::unique_ptr<GradientEstimate> make_estimate(const WeightPerturbationConfig& c) {
@@ -116,6 +122,8 @@ WeightPerturbation::WeightPerturbation(WeightPerturbationConfig config)
   const auto n = static_cast<std::size_t>(w_.size());
   sampler_ = make_sampler(config_.sampler, n, config_.sigma, config_.floor_fraction, config_.max_reshape_dims);
   estimate_ = make_estimate(config_);
+  // A model prior reshapes from the first draw (docs/design.md §6.5): no isotropic warm-up.
+  if (config_.prior_gradient.size() != 0 && reshaping()) sampler_->set_gradient_estimate(config_.prior_gradient);
 }
 
 WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
@@ -142,6 +150,7 @@ WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
       scaled_update_(o.scaled_update_),
       direction_(o.direction_),
       previous_(o.previous_),
+      blend_(o.blend_),
       feasible_(o.feasible_),
       shortened_(o.shortened_),
       dropped_(o.dropped_) {}
@@ -306,17 +315,42 @@ void WeightPerturbation::after_update(const Eigen::VectorXd& z, double observed,
   // (E[Δw] = η Σ ∇r). For isotropic sampling this is the thesis' average of updates up to scale;
   // once reshaped, averaging raw Δw would feed the shape back into itself (variance on an axis →
   // updates along it → more variance on it) and collapse the distribution onto one axis.
-  const bool reshaping =
-      config_.sampler == SamplerKind::ReshapedGaussian || config_.sampler == SamplerKind::ReshapedShell;
   // Unreshaped samplers have Σ = σ² I (the shell's Gaussian twin too): skip building Σ per trial.
-  if (reshaping)
+  if (reshaping())
     scaled_update_ = update.cwiseQuotient(sampler_->sigmas().cwiseAbs2());
   else
     scaled_update_ = update / (config_.sigma * config_.sigma);
   estimate_->observe(z, observed, scaled_update_);
   const std::uint64_t perturbed_tells = config_.baseline == BaselineMode::Episodic ? updates_ : tells_;
-  if (reshaping && estimate_->ready() && perturbed_tells + 1 >= config_.first_reshaped_trial)
+  if (config_.prior_gradient.size() != 0 && reshaping())
+    reshape_with_prior(perturbed_tells);
+  else if (reshaping() && estimate_->ready() && perturbed_tells + 1 >= config_.first_reshaped_trial)
     sampler_->set_gradient_estimate(estimate_->gradient());
+}
+
+bool WeightPerturbation::reshaping() const {
+  return config_.sampler == SamplerKind::ReshapedGaussian || config_.sampler == SamplerKind::ReshapedShell;
+}
+
+double WeightPerturbation::prior_weight(std::uint64_t perturbed_tells) const {
+  if (config_.prior_gradient.size() == 0) return 0.0;
+  return 1.0 / (1.0 + static_cast<double>(perturbed_tells) / config_.prior_trials);
+}
+
+void WeightPerturbation::reshape_with_prior(std::uint64_t perturbed_tells) {
+  const double lambda = prior_weight(perturbed_tells);
+  // Each side as per-knot shares of its squared norm: the model's gradient and the learner's own
+  // estimate differ in scale by orders of magnitude (the model's curvature against a noisy average),
+  // and reshaping sees only the shape, so λ is the model's share of it.
+  const double prior_norm2 = config_.prior_gradient.squaredNorm();
+  blend_ = config_.prior_gradient.cwiseAbs2() * (prior_norm2 > 0.0 ? lambda / prior_norm2 : 0.0);
+  if (estimate_->ready()) {
+    const Eigen::VectorXd own = estimate_->gradient();
+    const double own_norm2 = own.squaredNorm();
+    if (own_norm2 > 0.0) blend_ += own.cwiseAbs2() * ((1.0 - lambda) / own_norm2);
+  }
+  blend_ = blend_.cwiseSqrt();
+  sampler_->set_gradient_estimate(blend_);
 }
 
 }  // namespace heave::learning

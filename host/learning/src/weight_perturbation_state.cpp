@@ -68,6 +68,7 @@ class Fields {
     return it->second;
   }
   int version() const { return version_; }
+  bool has(const std::string& key) const { return map_.count(key) != 0; }
   double num(const std::string& key) const { return parse_hex_double(str(key), "learner state " + key); }
   std::uint64_t u64(const std::string& key) const {
     std::size_t pos = 0;
@@ -114,6 +115,8 @@ std::string WeightPerturbation::save() const {
      << "rng " << rng_.save() << '\n'
      << "sampler_state " << sampler_->save_state() << '\n'
      << "estimate_state " << estimate_->save_state() << '\n';
+  if (c.prior_gradient.size() != 0)  // only then, so texts without a prior read as they were
+    os << "prior_gradient " << vec(c.prior_gradient) << '\n' << "prior_trials " << hex_double(c.prior_trials) << '\n';
   if (c.baseline == BaselineMode::Antithetic)  // only then, so older files still read as they were
     os << "mirror_due " << (mirror_due_ ? 1 : 0) << '\n'
        << "pair_trial " << pair_trial_ << '\n'
@@ -156,6 +159,10 @@ WeightPerturbation WeightPerturbation::restore(const std::string& text) {
   c.regression_window = f.u64("regression_window");
   c.regression_loss = parse_loss(f.str("regression_loss"));
   c.seed = f.u64("seed");
+  if (f.has("prior_gradient")) {
+    c.prior_gradient = parse_vec(f.str("prior_gradient"), "prior_gradient");
+    c.prior_trials = f.num("prior_trials");
+  }
   WeightPerturbation wp(c);
   wp.w_ = parse_vec(f.str("w"), "w");
   if (wp.w_.size() != c.initial.size()) throw std::invalid_argument("learner state: w and initial differ in size");

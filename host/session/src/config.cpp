@@ -53,6 +53,39 @@ void read_policy(TomlSection&& sec, std::string_view src, PolicyConfig& p) {
   }
 }
 
+void read_knots(const toml::table& t, std::string_view src, const char* key, Waveform::Params& out) {
+  const toml::node* n = t.get(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->size() != Waveform::kNumParams)
+    fail(src, std::string("prior.") + key, "expected an array of exactly 5 numbers (one per knot)");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const auto v = (*a)[i].value<double>();
+    if (!v || !std::isfinite(*v))
+      fail(src, std::string("prior.") + key, "element " + std::to_string(i) + " is not a finite number");
+    out[i] = *v;
+  }
+}
+
+void read_prior(TomlSection&& sec, std::string_view src, PriorConfig& p) {
+  if (!sec.present()) return;
+  const toml::table& t = *sec.table();
+  sec.path("path", p.path)
+      .real("trust_trials", p.trust_trials)
+      .real("offset_knots", p.offset_knots)
+      .real("model_reward", p.model_reward)
+      .also("gradient")
+      .also("curvature")
+      .reject_unknown();
+  p.solved = t.contains("gradient") || t.contains("curvature") || t.contains("model_reward");
+  if (!p.solved) return;
+  if (!t.contains("gradient") || !t.contains("curvature") || !t.contains("model_reward"))
+    fail(src, "prior",
+         "the solved prior needs model_reward, gradient and curvature together (heave writes them; "
+         "by hand give only path)");
+  read_knots(t, src, "gradient", p.gradient);
+  read_knots(t, src, "curvature", p.curvature);
+}
+
 void read_trial(TomlSection&& sec, std::string_view src, TrialConfig& c) {
   std::string mode;
   sec.integer("flaps_per_trial", c.flaps_per_trial)
@@ -102,6 +135,7 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
       .also("stop")
       .also("link")
       .also("log")
+      .also("prior")
       .reject_unknown();
   read_policy(TomlSection(root, "policy", src), src, c.policy);
   read_trial(TomlSection(root, "trial", src), src, c.trial);
@@ -149,6 +183,7 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
       .integer("raw_every_flaps", c.log.raw_every_flaps)
       .integer("raw_after_start_flaps", c.log.raw_after_start_flaps)
       .reject_unknown();
+  read_prior(TomlSection(root, "prior", src), src, c.prior);
   try {
     validate(c);
   } catch (const ConfigError& e) {
@@ -209,6 +244,12 @@ void validate(const LearnConfig& c) {
        std::to_string(c.log.raw_every_flaps) + " (expected >= 0: 1 keeps every period, 0 none)");
   need(c.log.raw_after_start_flaps >= 0, "log.raw_after_start_flaps",
        std::to_string(c.log.raw_after_start_flaps) + " (expected >= 0)");
+  need(std::isfinite(c.prior.trust_trials) && c.prior.trust_trials > 0.0, "prior.trust_trials",
+       std::to_string(c.prior.trust_trials) + " (expected > 0 trials: n0 of the weight 1/(1 + n/n0))");
+  need(std::isfinite(c.prior.offset_knots) && c.prior.offset_knots >= 0.0, "prior.offset_knots",
+       std::to_string(c.prior.offset_knots) + " (expected >= 0 knots)");
+  need(!c.prior.solved || (std::isfinite(c.prior.model_reward) && c.prior.model_reward > 0.0), "prior.model_reward",
+       std::to_string(c.prior.model_reward) + " (expected > 0: the model's optimum must move the plate forward)");
 }
 
 std::string to_toml(const LearnConfig& c) {
@@ -258,6 +299,19 @@ std::string to_toml(const LearnConfig& c) {
                           {"raw_every_flaps", c.log.raw_every_flaps},
                           {"raw_after_start_flaps", c.log.raw_after_start_flaps}}},
   };
+  if (!c.prior.path.empty() || c.prior.solved) {
+    toml::table prior{
+        {"path", c.prior.path}, {"trust_trials", c.prior.trust_trials}, {"offset_knots", c.prior.offset_knots}};
+    if (c.prior.solved) {
+      toml::array g, h;
+      for (double v : c.prior.gradient) g.push_back(v);
+      for (double v : c.prior.curvature) h.push_back(v);
+      prior.insert("model_reward", c.prior.model_reward);
+      prior.insert("gradient", g);
+      prior.insert("curvature", h);
+    }
+    root.insert("prior", prior);
+  }
   std::ostringstream os;
   os << "# The configuration as run (written by heave; `heave learn --config` reads it back).\n" << root << "\n";
   return os.str();

@@ -109,7 +109,7 @@ std::unique_ptr<RunDirectory> RunDirectory::create(const fs::path& dir, const Le
   if (fs::exists(dir) && !fs::is_empty(dir)) {
     // A start that failed before its first policy left only the run's own files: start it anew
     // (docs/design.md §6.3). Anything else in the directory is somebody's and stays.
-    const std::vector<std::string> own{kConfigFile, kLogFile, kFlapsCsv, kTrialsCsv, kNotesFile};
+    const std::vector<std::string> own{kConfigFile, kLogFile, kFlapsCsv, kTrialsCsv, kNotesFile, kPriorFile};
     bool only_own = never_started(dir);
     for (const auto& e : fs::directory_iterator(dir))
       only_own = only_own && std::find(own.begin(), own.end(), e.path().filename().string()) != own.end();
@@ -251,6 +251,11 @@ void RunDirectory::mark_finished(const FinishedMark& mark) {
   os << "# heave learn: the run ended by itself; --resume DIR --flaps N (N > flaps) extends it.\n" << t << "\n";
   write_atomically(dir_ / kFinishedFile, os.str());
   note("finished: " + mark.outcome + " after " + std::to_string(mark.flaps) + " flaps");
+}
+
+void RunDirectory::write_prior(const std::string& toml_text) {
+  write_atomically(dir_ / kPriorFile, toml_text);
+  note("prior written to " + std::string(kPriorFile));
 }
 
 std::optional<FinishedMark> RunDirectory::finished() const {

@@ -91,6 +91,17 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
   wc.sampler = heave::learning::sampler_kind(c.learner.sampler, c.learner.reshape);  // checked by validate()
   wc.lower = Eigen::VectorXd::Constant(w0.size(), -c.learner.knot_bound);
   wc.upper = Eigen::VectorXd::Constant(w0.size(), c.learner.knot_bound);
+  if (c.prior.solved) {
+    // The model's gradient in the estimate's units, E[Σ⁻¹Δw] = η ∇r/|b| (relative step) or η ∇r
+    // (weight_perturbation.hpp, "Model prior"), with the curvature's pull over offset_knots.
+    const double unit = wc.learning_rate / (wc.relative_step ? c.prior.model_reward : 1.0);
+    wc.prior_gradient.resize(w0.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double g = c.prior.gradient[i], h = c.prior.offset_knots * c.prior.curvature[i];
+      wc.prior_gradient[static_cast<Eigen::Index>(i)] = unit * std::sqrt(g * g + h * h);
+    }
+    wc.prior_trials = c.prior.trust_trials;
+  }
   return wc;
 }
 

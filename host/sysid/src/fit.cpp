@@ -12,20 +12,23 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "residual_stats.hpp"
+
 namespace heave::sysid {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kMadToSigma = 1.4826;        // Gaussian rms from the median absolute deviation
-constexpr double kMadSeFactor = 1.67;         // the MAD's standard error against the rms' (Gaussian)
-constexpr double kMinScale = 1e-6;            // a noise-free log still gets a finite scale
-constexpr double kAutocorrelationCut = 0.05;  // sum lags until the autocorrelation falls below this
-constexpr int kMaxAutocorrelationLag = 2000;
-constexpr double kAtBound = 1e-3;  // relative distance from a bound that counts as on it
+constexpr double kMadToSigma = 1.4826;  // Gaussian rms from the median absolute deviation
+constexpr double kMadSeFactor = 1.67;   // the MAD's standard error against the rms' (Gaussian)
+constexpr double kMinScale = 1e-6;      // a noise-free log still gets a finite scale
+constexpr double kAtBound = 1e-3;       // relative distance from a bound that counts as on it
+// What mostly the spin-down identifies (docs/sysid.md §1): held at START in the second start's first solve.
+constexpr std::array<Param, 4> kSpinDownParams = {Param::BaseDrag, Param::BearingViscous, Param::SlipRing,
+                                                  Param::SpinDown};
 
 // Each signal's robust scale; the cost functions divide by it.
 struct Scales {
-  double force = 1.0, rate = 1.0;
+  double force = 1.0, rate = 1.0, coast = 1.0;  // coast: the wing speed while the plate is at rest
 };
 
 struct Setup {
@@ -49,7 +52,9 @@ class SegmentCost final : public ceres::CostFunction {
     for (int k = 0; k < kNumParams; ++k) mutable_parameter_block_sizes()->push_back(1);
   }
   bool Evaluate(const double* const* x, double* residuals, double** jacobians) const override {
-    eval(x, residuals);
+    for (int k = 0; k < kNumParams; ++k)
+      if (!std::isfinite(x[k][0])) return false;
+    if (!eval(x, residuals)) return false;  // the model diverged: Ceres shrinks its step
     if (!jacobians) return true;
     const int n = num_residuals();
     std::vector<double> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
@@ -64,9 +69,9 @@ class SegmentCost final : public ceres::CostFunction {
       const auto u = static_cast<std::size_t>(k);
       const double h = setup_.step * std::max(std::abs(x[k][0]), 1e-2);
       xs[u] = x[k][0] + h;
-      eval(ptr.data(), hi.data());
+      const bool ok = eval(ptr.data(), hi.data());
       xs[u] = x[k][0] - h;
-      eval(ptr.data(), lo.data());
+      if (!ok || !eval(ptr.data(), lo.data())) return false;
       xs[u] = x[k][0];
       for (int i = 0; i < n; ++i)
         jacobians[k][i] = (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]) / (2.0 * h);
@@ -74,48 +79,20 @@ class SegmentCost final : public ceres::CostFunction {
     return true;
   }
 
-  void eval(const double* const* x, double* out) const {
-    model_.residuals(setup_.config(x), out);
+  bool eval(const double* const* x, double* out) const {
+    if (!model_.residuals(setup_.config(x), out)) return false;
     const int nf = model_.force_residuals(), n = num_residuals();
     for (int i = 0; i < nf; ++i) out[i] /= setup_.scales->force;
-    for (int i = nf; i < n; ++i) out[i] /= setup_.scales->rate;
+    const std::vector<char>& coast = model_.rate_at_rest();
+    const Scales& s = *setup_.scales;
+    for (int i = nf; i < n; ++i) out[i] /= coast[static_cast<std::size_t>(i - nf)] ? s.coast : s.rate;
+    return true;
   }
 
  private:
   const SegmentModel& model_;
   const Setup& setup_;
 };
-
-double median_abs(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  for (double& a : v) a = std::abs(a);
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-double rms(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double a : v) s += a * a;
-  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
-}
-
-// 1 + 2 sum of the autocorrelation over lags until it falls below kAutocorrelationCut.
-double integrated_autocorrelation(const std::vector<double>& r) {
-  const auto n = static_cast<int>(r.size());
-  double c0 = 0.0;
-  for (double a : r) c0 += a * a;
-  if (c0 <= 0.0 || n < 10) return 1.0;
-  double tau = 1.0;
-  for (int lag = 1; lag < std::min(n / 4, kMaxAutocorrelationLag); ++lag) {
-    double c = 0.0;
-    for (int i = lag; i < n; ++i) c += r[static_cast<std::size_t>(i)] * r[static_cast<std::size_t>(i - lag)];
-    const double rho = c / c0;
-    if (rho < kAutocorrelationCut) break;
-    tau += 2.0 * rho;
-  }
-  return tau;
-}
 
 class Fitter {
  public:
@@ -133,18 +110,23 @@ class Fitter {
     for (Param p : o.params) free_[static_cast<std::size_t>(p)] = true;
   }
 
-  // Unscaled residuals at x_, split by signal, and the force residual at rest ticks' differences.
-  void residuals(std::vector<double>& force, std::vector<double>& rate, std::vector<double>* rest_diff) const {
+  // Unscaled residuals at x_, split by signal (the wing speed while the plate moves and while it
+  // rests), and the force residual's differences at rest ticks.
+  void residuals(std::vector<double>& force, std::vector<double>& rate, std::vector<double>& coast,
+                 std::vector<double>* rest_diff) const {
     std::array<const double*, kNumParams> ptr{};
     for (int k = 0; k < kNumParams; ++k) ptr[static_cast<std::size_t>(k)] = &x_[static_cast<std::size_t>(k)];
     const sim::PlantConfig c = setup_.config(ptr.data());
     force.clear();
     rate.clear();
+    coast.clear();
     for (const SegmentModel& m : models_) {
       std::vector<double> r(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals()));
       m.residuals(c, r.data());
       force.insert(force.end(), r.begin(), r.begin() + m.force_residuals());
-      rate.insert(rate.end(), r.begin() + m.force_residuals(), r.end());
+      for (int i = 0; i < m.rate_residuals(); ++i)
+        (m.rate_at_rest()[static_cast<std::size_t>(i)] ? coast : rate)
+            .push_back(r[static_cast<std::size_t>(m.force_residuals() + i)]);
       if (!rest_diff) continue;
       const Prediction p = m.predict(c);
       for (int i : m.rest_ticks()) {
@@ -155,11 +137,22 @@ class Fitter {
     }
   }
 
+  // Each signal's robust scale at x_; with weigh_coast off the coasting wing shares the moving one's.
   void rescale() {
-    std::vector<double> f, r;
-    residuals(f, r, nullptr);
+    std::vector<double> f, r, c;
+    residuals(f, r, c, nullptr);
     scales_.force = std::max(kMadToSigma * median_abs(f), kMinScale);
+    if (!weigh_coast_) r.insert(r.end(), c.begin(), c.end());
     scales_.rate = std::max(kMadToSigma * median_abs(r), kMinScale);
+    // The coasting wing's scale is its noise, not the model's misfit (which is smooth over a
+    // spin-down): from the differences of neighbouring residuals, whose windows share no end, / sqrt 2
+    // (as the force's noise at rest, docs/sysid.md §1). Once both the wing and the model have
+    // stopped the residuals are exactly 0 and say nothing of the noise.
+    std::vector<double> dc;
+    for (std::size_t i = 1; i < c.size(); ++i)
+      if (c[i] != 0.0 || c[i - 1] != 0.0) dc.push_back(c[i] - c[i - 1]);
+    scales_.coast =
+        weigh_coast_ && !dc.empty() ? std::max(kMadToSigma * median_abs(dc) / std::sqrt(2.0), kMinScale) : scales_.rate;
   }
 
   // Solves with the free parameters and computes their covariance; false when it is rank-deficient.
@@ -249,6 +242,8 @@ class Fitter {
  private:
   std::vector<int> free_columns() const;
   double variance() const;
+  double cost(const Scales& s) const;
+  void first_pass_from(bool hold_friction);
   void first_pass(FitResult& out);
   void screen_sensitivity();
   bool drop_one(bool full_rank, const Eigen::MatrixXd& cov);
@@ -264,6 +259,7 @@ class Fitter {
   std::array<bool, kNumParams> free_{};
   std::array<std::string, kNumParams> dropped_{};
   double tau_ = 1.0;  // the residuals' integrated autocorrelation time
+  bool weigh_coast_ = false;
   int iterations_ = 0;
 };
 
@@ -282,30 +278,79 @@ std::vector<int> Fitter::free_columns() const {
 
 // Residual variance in noise-scale units, times the autocorrelation time (fit.hpp).
 double Fitter::variance() const {
-  std::vector<double> f, r;
-  residuals(f, r, nullptr);
+  std::vector<double> f, r, c;
+  residuals(f, r, c, nullptr);
   double s = 0.0;
   for (double v : f) s += (v / scales_.force) * (v / scales_.force);
   for (double v : r) s += (v / scales_.rate) * (v / scales_.rate);
+  for (double v : c) s += (v / scales_.coast) * (v / scales_.coast);
   const auto nfree = static_cast<double>(free_columns().size());
-  return tau_ * s / std::max(1.0, static_cast<double>(f.size() + r.size()) - nfree);
+  return tau_ * s / std::max(1.0, static_cast<double>(f.size() + r.size() + c.size()) - nfree);
+}
+
+// The robust cost of the residuals at x_ under the scales `s` (Huber, as the solver's).
+double Fitter::cost(const Scales& s) const {
+  std::vector<double> f, r, c;
+  residuals(f, r, c, nullptr);
+  const double d = o_.huber_delta;
+  const auto rho = [d](double v) { return std::abs(v) <= d ? v * v : 2.0 * d * std::abs(v) - d * d; };
+  double sum = 0.0;
+  for (double v : f) sum += rho(v / s.force);
+  for (double v : r) sum += rho(v / s.rate);
+  for (double v : c) sum += rho(v / s.coast);
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+// One start of the first pass: a solve from x_ with START's scales (the second start holds what
+// the spin-down identifies, kSpinDownParams, in a solve before it), then new scales.
+void Fitter::first_pass_from(bool hold_friction) {
+  Eigen::MatrixXd cov;
+  rescale();
+  if (hold_friction) {
+    const std::array<bool, kNumParams> keep = free_;
+    for (Param p : kSpinDownParams) free_[static_cast<std::size_t>(p)] = false;
+    solve(cov, iterations_);
+    free_ = keep;
+    rescale();
+  }
+  solve(cov, iterations_);
+  rescale();
 }
 
 // A first pass from START (START's misfit makes its scales too loose), new scales, and the
-// residuals' autocorrelation time.
+// residuals' autocorrelation time. Two starts, the lower final cost kept (docs/sysid.md §3): the
+// coasting wing's tight scale can pull a fit from START into another basin before the force
+// model has moved, so the second start fits everything but the spin-down's parameters first.
 void Fitter::first_pass(FitResult& out) {
-  std::vector<double> f, r;
-  residuals(f, r, nullptr);
+  std::vector<double> f, r, c;
+  residuals(f, r, c, nullptr);
   out.start_rms_force_N = rms(f);
+  r.insert(r.end(), c.begin(), c.end());
   out.start_rms_rate_radps = rms(r);
   out.residuals = static_cast<int>(f.size() + r.size());
-  rescale();
-  Eigen::MatrixXd cov;
-  solve(cov, iterations_);
-  rescale();
-  residuals(f, r, nullptr);
+  weigh_coast_ = o_.weigh_coast;
+  const std::array<double, kNumParams> start = x_;
+  first_pass_from(false);
+  const std::array<double, kNumParams> x1 = x_;
+  const Scales s1 = scales_;
+  x_ = start;
+  first_pass_from(true);
+  const std::array<double, kNumParams> x2 = x_;
+  const Scales s2 = scales_;
+  // Both costs under one set of scales, each signal's tighter (a worse fit's looser scales would
+  // make its cost look lower).
+  const Scales common{std::min(s1.force, s2.force), std::min(s1.rate, s2.rate), std::min(s1.coast, s2.coast)};
+  out.start_costs[1] = cost(common);
+  x_ = x1;
+  out.start_costs[0] = cost(common);
+  out.start_kept = out.start_costs[1] < out.start_costs[0] ? 1 : 0;
+  x_ = out.start_kept == 1 ? x2 : x1;
+  scales_ = out.start_kept == 1 ? s2 : s1;
+  residuals(f, r, c, nullptr);
   for (double& v : f) v /= scales_.force;
   for (double& v : r) v /= scales_.rate;
+  for (double& v : c) v /= scales_.coast;
+  r.insert(r.end(), c.begin(), c.end());
   tau_ = std::max(integrated_autocorrelation(f), integrated_autocorrelation(r));
   out.autocorrelation_ticks = tau_;
 }
@@ -401,12 +446,14 @@ void Fitter::collect(const Eigen::MatrixXd& cov, FitResult& out) const {
 
 // The noise level from the plate at rest, and the final misfit.
 void Fitter::finish(FitResult& out) const {
-  std::vector<double> f, r, rest;
-  residuals(f, r, &rest);
+  std::vector<double> f, r, c, rest;
+  residuals(f, r, c, &rest);
+  r.insert(r.end(), c.begin(), c.end());
   out.rms_force_N = rms(f);
   out.rms_rate_radps = rms(r);
   out.force_scale_N = scales_.force;
   out.rate_scale_radps = scales_.rate;
+  out.coast_scale_radps = scales_.coast;
   out.rest_ticks = static_cast<int>(rest.size());
   const double noise = kMadToSigma * median_abs(rest) / std::sqrt(2.0);
   out.noise_identifiable = out.rest_ticks >= kMinRestTicks;

@@ -100,6 +100,12 @@ std::string fit_report(const FitResult& r) {
                 r.start_rms_force_N, r.rms_force_N, r.start_rms_rate_radps, r.rms_rate_radps, r.residuals,
                 r.autocorrelation_ticks, r.iterations, r.seconds);
   o << b;
+  std::snprintf(b, sizeof b,
+                "first pass: cost %.6g from START, %.6g with the spin-down's parameters held first; kept the %s; noise "
+                "scales: force %.3g N, wing speed %.3g rad/s (flapping), %.3g rad/s (coasting)\n",
+                r.start_costs[0], r.start_costs[1], r.start_kept == 1 ? "second" : "first", r.force_scale_N,
+                r.rate_scale_radps, r.coast_scale_radps);
+  o << b;
   for (const Correlation& c : r.correlated) {
     std::snprintf(b, sizeof b,
                   "warning: %s and %s are correlated (r = %+.3f): the data tell mostly their combination\n",

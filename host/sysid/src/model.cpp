@@ -14,7 +14,8 @@ namespace {
 constexpr double kDt = rig_spec::kTick_s;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kKickRate_radps = 0.05;
-constexpr int kMovingTicks = 5;  // a measured spin above this moves a resting model wing
+constexpr int kMovingTicks = 5;              // a measured spin above this moves a resting model wing
+constexpr double kDivergedSpeed_mps = 20.0;  // ten times any rig's wing: the model went unstable
 
 // Bounds from physics (docs/sysid.md §1): coefficients of a flat plate stay within a decade of
 // their textbook values, friction of a bearing and a slip ring is positive and below what would
@@ -138,15 +139,20 @@ SegmentModel::SegmentModel(const Segment& segment) : z_(kinematics(segment.sampl
   const int hf = kForceAverageTicks / 2;
   for (int i = std::max(first, hf); i + hf < n; i += kForceEveryTicks) force_at_.push_back(i);
   for (int i = std::max(first, h); i + h < n; i += kRateEveryTicks) rate_at_.push_back(i);
-  for (int i = 1; i < n; ++i)
-    if (std::abs(z_[static_cast<std::size_t>(i)].zdot_mps) < kRestSpeed_mps &&
-        std::abs(z_[static_cast<std::size_t>(i - 1)].zdot_mps) < kRestSpeed_mps)
-      rest_.push_back(i);
+  std::vector<int> moving_before(static_cast<std::size_t>(n) + 1, 0);  // ticks with the plate moving, prefix
+  for (int i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    moving_before[u + 1] = moving_before[u] + (std::abs(z_[u].zdot_mps) < kRestSpeed_mps ? 0 : 1);
+    if (i > 0 && moving_before[u + 1] == moving_before[u - 1]) rest_.push_back(i);
+  }
+  for (int i : rate_at_)
+    rate_rest_.push_back(
+        moving_before[static_cast<std::size_t>(i + h + 1)] == moving_before[static_cast<std::size_t>(i - h)] ? 1 : 0);
 }
 
 double SegmentModel::duration_s() const { return static_cast<double>(z_.size()) * kDt; }
 
-void SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& force,
+bool SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& force,
                             std::vector<double>& angle) const {
   sim::PlantConfig c = plant;
   c.noise_level = 0.0;
@@ -183,15 +189,22 @@ void SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& 
       p.kick(measured - t.forward_speed_mps * inv_radius);
       t = p.reward_signals();
     }
+    // Far-off parameters (a trial step of the fit) can make the model unstable: stop before its
+    // states overflow (the plant's coefficient table would index with a NaN).
+    if (!(std::abs(t.forward_speed_mps) < kDivergedSpeed_mps) || !std::isfinite(t.load_cell_force_N)) return false;
     theta += t.forward_speed_mps * inv_radius * kDt;
     force[i] = t.load_cell_force_N;
     angle[i] = theta;
   }
+  return true;
 }
 
-void SegmentModel::residuals(const sim::PlantConfig& plant, double* out) const {
+bool SegmentModel::residuals(const sim::PlantConfig& plant, double* out) const {
   std::vector<double> force, angle;
-  simulate(plant, force, angle);
+  if (!simulate(plant, force, angle)) {
+    std::fill(out, out + force_residuals() + rate_residuals(), kNaN);
+    return false;
+  }
   for (std::size_t i = 0; i < force.size(); ++i) force[i] = force_[i] - force[i];
   const std::vector<double> prefix = prefix_sums(force);
   for (int i : force_at_) *out++ = window_mean(prefix, i, kForceAverageTicks / 2);
@@ -201,12 +214,16 @@ void SegmentModel::residuals(const sim::PlantConfig& plant, double* out) const {
     const auto a = static_cast<std::size_t>(i - h), b = static_cast<std::size_t>(i + h);
     *out++ = ((angle_[b] - angle_[a]) - (angle[b] - angle[a])) * inv_window;
   }
+  return true;
 }
 
 Prediction SegmentModel::predict(const sim::PlantConfig& plant) const {
   Prediction p;
   std::vector<double> angle;
-  simulate(plant, p.force_N, angle);
+  if (!simulate(plant, p.force_N, angle)) {  // diverged: nothing to compare
+    p.force_N.assign(z_.size(), kNaN);
+    angle.assign(z_.size(), kNaN);
+  }
   const int n = static_cast<int>(z_.size()), h = kRateWindowTicks / 2;
   const double inv_window = 1.0 / (kRateWindowTicks * kDt);
   // Both forces averaged as the residuals average them (the model's raw force carries the second

@@ -1,7 +1,7 @@
 # heave_learning's units. Statistical checks use fixed seeds and sample sizes chosen so each
 # tolerance is several standard errors wide.
 foreach(unit random sampler snr reshape regression_estimate weight_perturbation weight_perturbation_antithetic weight_perturbation_feasible
-        weight_perturbation_state momentum_estimate)
+        weight_perturbation_state weight_perturbation_prior momentum_estimate)
   heave_add_test(NAME host_${unit}_test SOURCES ${unit}_test.cpp LIBS heave_learning LABELS unit host)
 endforeach()
 # The peer optimisers (one file per optimiser; the contract they share is optimizer.hpp's).

@@ -1,4 +1,4 @@
-# heave_sysid's units (docs/sysid.md). The recovery test on three perturbed plants (about 90 s) is
+# heave_sysid's units (docs/sysid.md). The recovery test on three perturbed plants (70-100 s with -j2) is
 # labelled `sysid` only, and the ci test preset leaves it out while it fails (docs/sysid.md §6: run it
 # with ctest -L sysid); the model, the log reading and the CLI (an excitation and a fit, 5 s) run
 # with the unit and cli tests.

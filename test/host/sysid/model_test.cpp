@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -88,6 +89,43 @@ TEST(SegmentModel, ReproducesANoiseFreeLogOfTheSamePlant) {
   const Misfit g = misfit(m, other);
   EXPECT_GT(g.force_N, 3.0 * f.force_N);
   EXPECT_GT(g.rate_radps, 3.0 * f.rate_radps);
+}
+
+// A hand-made segment: 8 s of a 30 mm sine, then 8 s with the plate still while the wing turns on.
+// Only the wing-speed residuals whose whole window lies in the still part are the coasting wing's
+// (docs/sysid.md §1: they get a noise scale of their own).
+TEST(SegmentModel, MarksTheWingSpeedResidualsOfThePlateAtRest) {
+  constexpr int kMovingTicks = 8000, kStillTicks = 8000;
+  Segment seg;
+  for (int i = 0; i < kMovingTicks + kStillTicks; ++i) {
+    heave::raw_sample_t s{};
+    s.tick = i;
+    const double t = std::min(i, kMovingTicks) * rig_spec::kTick_s;  // z stops at 0 at the end of the sine
+    s.z_m = std::round(0.03 * std::sin(2.0 * std::numbers::pi * t) * 1e6) * 1e-6;
+    s.angle_rad = 1.0 * i * rig_spec::kTick_s;
+    seg.samples.push_back(s);
+  }
+  const SegmentModel m(seg);
+  ASSERT_EQ(m.rate_at_rest().size(), static_cast<std::size_t>(m.rate_residuals()));
+  int still = 0, moving = 0;
+  const int first = static_cast<int>(kWarmup_s / rig_spec::kTick_s);
+  for (std::size_t k = 0; k < m.rate_at_rest().size(); ++k) {
+    const int tick = first + static_cast<int>(k) * kRateEveryTicks;
+    const bool window_still = tick - kRateWindowTicks / 2 > kMovingTicks + 1;
+    const bool window_moving = tick + kRateWindowTicks / 2 < kMovingTicks - 1;
+    if (window_still) {
+      EXPECT_EQ(m.rate_at_rest()[k], 1) << "tick " << tick;
+    }
+    if (window_moving) {
+      EXPECT_EQ(m.rate_at_rest()[k], 0) << "tick " << tick;
+    }
+    (m.rate_at_rest()[k] ? still : moving) += 1;
+  }
+  EXPECT_NEAR(still, kStillTicks / double(kRateEveryTicks), 3.0);
+  EXPECT_NEAR(moving, (kMovingTicks - first) / double(kRateEveryTicks), 3.0);
+  std::vector<double> r(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals()));
+  EXPECT_TRUE(m.residuals(sim::shipped_plant(sim::Wing::Rigid), r.data())) << "the shipped plant does not diverge";
+  for (double v : r) ASSERT_TRUE(std::isfinite(v));
 }
 
 TEST(SegmentModel, ParametersRoundTripThroughThePlantConfigWithinTheirBounds) {

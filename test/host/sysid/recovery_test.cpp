@@ -52,16 +52,22 @@ std::vector<Waveform> held_out_waveforms() {
 
 void check_recovery(std::uint64_t seed) {
   const sim::PlantConfig truth = perturbed(seed);
-  const fs::path dir =
-      fs::temp_directory_path() / ("heave_sysid_recovery_" + std::to_string(::getpid()) + "_" + std::to_string(seed));
-  fs::remove_all(dir);
-  ExciteOptions eo;
-  eo.flaps = kExciteFlaps;
-  eo.seed = seed;
-  const ExciteResult ex = excite_in_process(truth, dir, eo);
-  ASSERT_TRUE(ex.ok) << ex.outcome;
+  // HEAVE_SYSID_LOGS=DIR keeps each plant's excitation run in DIR and reuses it (the excitation is
+  // seeded, so the log is the same): for measuring changes of the fit alone.
+  const char* keep = std::getenv("HEAVE_SYSID_LOGS");
+  const fs::path dir = keep ? fs::path(keep) / ("plant_" + std::to_string(seed))
+                            : fs::temp_directory_path() /
+                                  ("heave_sysid_recovery_" + std::to_string(::getpid()) + "_" + std::to_string(seed));
+  if (!keep || !fs::exists(dir / "events.lcmlog")) {
+    fs::remove_all(dir);
+    ExciteOptions eo;
+    eo.flaps = kExciteFlaps;
+    eo.seed = seed;
+    const ExciteResult ex = excite_in_process(truth, dir, eo);
+    ASSERT_TRUE(ex.ok) << ex.outcome;
+  }
   const LogData data = load_runs({dir});
-  fs::remove_all(dir);
+  if (!keep) fs::remove_all(dir);
   FitOptions fo;
   fo.progress = std::getenv("HEAVE_SYSID_PROGRESS") != nullptr;
   const FitResult r = fit(sim::shipped_plant(sim::Wing::Rigid), data, fo);

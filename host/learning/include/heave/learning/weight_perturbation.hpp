@@ -52,6 +52,16 @@
 // reshaped draw is perturbed trial `first_reshaped_trial` (1-based; the thesis begins on the
 // eighth, §4.3.1.2 / Fig. 4-2).
 //
+// Model prior (docs/design.md §6.5; `heave learn --prior`): a gradient a calibrated model gives at the
+// start, in the estimate's units (E[Σ⁻¹Δw] = η ∇r/|b| with relative_step, else η ∇r; sign
+// irrelevant). With it a reshaping sampler is reshaped from the first draw, not after the warm-up,
+// and after n perturbed trials it gets the per-axis blend √(λ p²/‖p‖² + (1 − λ) m²/‖m‖²) of the
+// prior p and the learner's own estimate m (left out until it is ready), λ = 1/(1 + n/n0): the prior
+// counts as n0 trials' worth of evidence, so by n = n0 the two weigh the same and the learner's own
+// estimate takes over. Shares of each one's squared norm, because reshaping (eq. 4.16) sees only the
+// shape of g_i² and the two differ in scale by orders of magnitude; squares, because the signs of a
+// magnitude prior and a signed estimate must not cancel.
+//
 // thesis_default() (the setting of chapter 5: 5 spline knots, shell sampling reshaped from the
 // 8th trial, online baseline, one flap per trial):
 //   sigma = 0.05        perturbation scale per knot, for knots of order 1 (another component
@@ -104,6 +114,9 @@ inline constexpr double kMinRelativeBaseline = 1e-9;
 // Halvings of an update that would leave the feasible set before it is dropped: 2^-8 of a step is
 // below the sampling scale σ for any step the learning rate makes (see "Feasible set" above).
 inline constexpr int kMaxFeasibleHalvings = 8;
+// n0 of the model prior's weight (see "Model prior" above): as much evidence as 20 trials, about two
+// momentum time constants (β = 0.9), after which the learner's own estimate is steady.
+inline constexpr double kDefaultPriorTrials = 20.0;
 
 struct WeightPerturbationConfig {
   Eigen::VectorXd initial;       // w₀ (its size is N)
@@ -123,6 +136,8 @@ struct WeightPerturbationConfig {
   std::size_t regression_window = 0;  // 0 = 4N
   RobustLoss regression_loss = RobustLoss::Huber;
   std::uint64_t seed = 1;
+  Eigen::VectorXd prior_gradient;             // the model prior p (above); empty = none, else size N, finite
+  double prior_trials = kDefaultPriorTrials;  // n0 > 0 of the prior's weight 1/(1 + n/n0)
 };
 
 struct Ask {
@@ -167,6 +182,8 @@ class WeightPerturbation {
   std::uint64_t updates() const { return updates_; }  // tells that moved w (online: all but the first)
   const Sampler& sampler() const { return *sampler_; }
   const GradientEstimate& estimate() const { return *estimate_; }
+  // The model prior's weight λ after `perturbed_tells` trials (0 without a prior).
+  double prior_weight(std::uint64_t perturbed_tells) const;
   const WeightPerturbationConfig& config() const { return config_; }
 
   // Exact text state (config, w, baseline, counters, RNG, sampler and estimate state); restore()
@@ -185,6 +202,8 @@ class WeightPerturbation {
   void apply_update(const Eigen::VectorXd& z, double advantage, double observed);
   void keep_feasible();  // after w += Δw: shorten or drop a step that left the feasible set
   void after_update(const Eigen::VectorXd& z, double observed, const Eigen::VectorXd& update);
+  bool reshaping() const;
+  void reshape_with_prior(std::uint64_t perturbed_tells);  // the blend of "Model prior" above
 
   WeightPerturbationConfig config_;
   Eigen::VectorXd w_;
@@ -207,6 +226,7 @@ class WeightPerturbation {
   Eigen::VectorXd partner_z_;
   Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
   Eigen::VectorXd previous_;                            // scratch: w before the update
+  Eigen::VectorXd blend_;                               // scratch: the prior's blend (reshape_with_prior)
   Feasible feasible_;                                   // not state (above)
   std::uint64_t shortened_ = 0, dropped_ = 0;           // diagnostics, not state
 };

@@ -81,6 +81,26 @@ struct LogConfig {
   bool raw = true;                // false: keep no raw sample at all
 };
 
+// [prior] (docs/design.md §6.5): learning that starts from what a calibrated model knows. heave learn
+// and heave demo solve the model (heave_bench's model_prior.hpp) before the first flap, start the
+// mean at its optimum (policy.params) and fill the solved part; the run directory's config.toml
+// keeps all of it, so a resume or a restart of the directory uses the same numbers.
+inline constexpr double kDefaultPriorOffsetKnots = 0.1;
+struct PriorConfig {
+  std::string path;  // the model's plant file (heave sysid's fitted plant); "" = no prior
+  // n0: the model's gradient weighs 1/(1 + n/n0) against the learner's own after n trials.
+  double trust_trials = heave::learning::kDefaultPriorTrials;
+  // s: the expected distance, per knot, of the tank's optimum from the model's. The gradient the
+  // sampler gets is |g| + the Hessian's pull over that distance, √(g_i² + s² (H²)_ii): at an
+  // interior optimum g = 0, and only the curvature says which knots the reward is sensitive to.
+  double offset_knots = kDefaultPriorOffsetKnots;
+  // Solved (written by heave; a config by hand leaves them out and gives path):
+  bool solved = false;
+  double model_reward = 0.0;     // the model's noise-free reward at its optimum (policy.params)
+  Waveform::Params gradient{};   // ∇r of the model there, per unit knot
+  Waveform::Params curvature{};  // √((H²)_ii) of its Hessian H there, per unit knot²
+};
+
 struct LearnConfig {
   std::int64_t run_id = 0;  // 0: chosen from the clock at start
   PolicyConfig policy;
@@ -90,6 +110,7 @@ struct LearnConfig {
   StopConfig stop;
   LinkConfig link;
   LogConfig log;
+  PriorConfig prior;
 
   // Flaps a candidate runs for: settle flaps (at least one under Skip) plus the counted ones.
   int flaps_per_candidate() const;

@@ -109,6 +109,9 @@ class RunDirectory {
   // The end of a run (docs/design.md §6.3): finished.toml, read back by --resume; a new budget
   // (--resume --flaps N) rewrites config.toml's stop.max_flaps and removes the mark.
   void mark_finished(const FinishedMark& mark);
+  // The model prior of a run started with one (docs/design.md §6.5): prior.toml, the whole solve
+  // (config.toml's [prior] holds what the learner uses). Written once, before the first flap.
+  void write_prior(const std::string& toml_text);
   std::optional<FinishedMark> finished() const;
   void extend_budget(int max_flaps);
   // Flaps of the budget run so far, from the checkpoint's [session] flaps (0 without a checkpoint).
@@ -134,6 +137,7 @@ class RunDirectory {
   static constexpr const char* kNotesFile = "session.log";
   static constexpr const char* kCheckpointFile = "checkpoint.toml";
   static constexpr const char* kFinishedFile = "finished.toml";
+  static constexpr const char* kPriorFile = "prior.toml";
 
   static const char* flaps_csv_header();
   static const char* trials_csv_header();

@@ -1,7 +1,10 @@
 // The fit (docs/sysid.md §3): Ceres' Levenberg-Marquardt over the parameters of model.hpp, each
 // scaled by its START value, inside its physical bounds; residuals = measured minus predicted,
 // divided by each signal's robust noise scale, under a Huber loss; derivatives by central
-// differences of whole segment simulations (the plant has no analytic Jacobian).
+// differences of whole segment simulations (the plant has no analytic Jacobian). The wing speed
+// while the plate rests (the spin-down) has a noise scale of its own, and the first pass starts
+// twice — from START, and with the spin-down's parameters held in a first solve — keeping the
+// lower robust cost (docs/sysid.md §1, §3).
 //
 // Standard errors come from ceres::Covariance, scaled by the residuals' variance and by their
 // integrated autocorrelation time (turbulence makes neighbouring samples far from independent).
@@ -15,6 +18,7 @@
 // Pairs with |correlation| > correlation_warning are warned about.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -29,6 +33,7 @@ struct FitOptions {
                                Param::BearingViscous, Param::SlipRing,      Param::WakeDecay,     Param::SpinDown};
   int max_iterations = 15;               // per solve
   double huber_delta = 2.0;              // in units of each signal's noise scale
+  bool weigh_coast = true;               // the coasting wing's speed by its own noise scale (docs/sysid.md §1)
   double max_conditional_rel_se = 0.05;  // sensitivity threshold (relative standard error, others held)
   double max_relative_se = 0.5;          // beyond: 2 standard errors exceed the value itself
   double correlation_warning = 0.9;
@@ -59,7 +64,11 @@ struct FitResult {
   bool noise_identifiable = false;
   int rest_ticks = 0;
   double force_scale_N = 0.0, rate_scale_radps = 0.0;  // robust residual scales at the end
+  double coast_scale_radps = 0.0;                      // the wing speed's while the plate is at rest
   double start_rms_force_N = 0.0, rms_force_N = 0.0, start_rms_rate_radps = 0.0, rms_rate_radps = 0.0;
+  // The first pass' two starts (docs/sysid.md §3): their robust costs under common scales, and the one kept.
+  std::array<double, 2> start_costs{};
+  int start_kept = 0;
   double autocorrelation_ticks = 1.0;  // integrated autocorrelation time of the residuals [residual samples]
   int residuals = 0, iterations = 0;
   double seconds = 0.0;

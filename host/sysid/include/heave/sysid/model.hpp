@@ -54,18 +54,23 @@ class SegmentModel {
   // Measured minus predicted: force residuals, then wing-speed residuals, unscaled [N], [rad/s].
   int force_residuals() const { return static_cast<int>(force_at_.size()); }
   int rate_residuals() const { return static_cast<int>(rate_at_.size()); }
-  void residuals(const sim::PlantConfig& plant, double* out) const;
+  // False (and NaN residuals) when the model diverges at these parameters.
+  bool residuals(const sim::PlantConfig& plant, double* out) const;
   // Ticks where the plate is at rest (|z-dot| < kRestSpeed_mps) with the tick before it.
   const std::vector<int>& rest_ticks() const { return rest_; }
+  // Per wing-speed residual: 1 when the plate is at rest over its whole window (the wing coasts;
+  // docs/sysid.md §1, its noise is the rotary encoder's, not the flapping wing's).
+  const std::vector<char>& rate_at_rest() const { return rate_rest_; }
   double duration_s() const;
 
  private:
-  void simulate(const sim::PlantConfig& plant, std::vector<double>& force, std::vector<double>& angle) const;
+  bool simulate(const sim::PlantConfig& plant, std::vector<double>& force, std::vector<double>& angle) const;
 
   std::vector<heave::Waveform::State> z_;  // smoothed measured kinematics per tick
   std::vector<double> force_, angle_;      // measured
   std::vector<int> force_at_, rate_at_;    // ticks with a residual
   std::vector<int> rest_;
+  std::vector<char> rate_rest_;
   double initial_rate_radps_ = 0.0;
 };
 
