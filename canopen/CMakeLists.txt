@@ -10,6 +10,8 @@ add_library(heave_canopen
   src/emcy.cpp
   src/cia402.cpp
   src/candump.cpp
+  src/pdo.cpp
+  src/slave.cpp
 )
 target_include_directories(heave_canopen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

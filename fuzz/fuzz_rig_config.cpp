@@ -49,7 +49,6 @@ void check_finite(const heave::rig::RigConfig& c) {
                            c.safety.rotary_jump_rad,
                            c.safety.loadcell_limit_N,
                            c.link.status_rate_hz,
-                           c.link.heartbeat_period_s,
                            c.limits.max_amplitude_m,
                            c.limits.max_speed_mps,
                            c.limits.max_accel_mps2,

@@ -1,12 +1,14 @@
 // libFuzzer target: the rig's decisions from CAN frames. A RigCore ticks against the honest
 // MockRig of the firmware tests while the input injects arbitrary frames, corrupted PDOs, EMCYs,
 // error frames, silent devices, commands and policies between ticks.
-// Invariants after every tick: the first frame out is a DRIVE_COMMAND with a finite torque within
-// control.torque_limit_Nm, disabled whenever the core says the drive is off; FAULT and ESTOP have
-// the drive off; an accepted ESTOP is in force by the next tick; every status value is finite and
-// the fault code is a known one.
+// Invariants after every tick: a control tick's first frame is the drive's RPDO1 with a finite
+// target torque within control.torque_limit_Nm, zero whenever the core says the drive is off (boot
+// cycles send none); FAULT and ESTOP have the drive off and never send enable operation; an accepted ESTOP is in force
+// by the next tick; every status value is finite and the fault code is a known one.
 #include <linux/can/error.h>
 
+#include "heave/canopen/cob_id.hpp"
+#include "heave/canopen/nmt.hpp"
 #include "heave/common/can_frames.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/rig_core.hpp"
@@ -32,7 +34,6 @@ struct World {
   std::int64_t cmd_seq = 0, pol_seq = 0;
   int ticks = 0;
   bool estop_sent = false;
-  std::uint8_t last_sync = 0;
 
   World() : cfg(config()), core(cfg) {}
   static rig::RigConfig config() {
@@ -45,10 +46,6 @@ struct World {
     core.tick(t_us, out);
     check_outbox();
     estop_sent = false;  // checked on the tick right after it was accepted
-    for (const can_frame& f : out) {
-      can::Sync s;
-      if (can::decode(f, s)) last_sync = s.counter;
-    }
     devices.handle(core, out, t_us);
     t_us += 1000;
     ++ticks;
@@ -60,16 +57,26 @@ struct World {
     check_status();
   }
 
+  // Every control tick: the drive's RPDO1 (controlword, target torque) then SYNC; boot cycles send
+  // NMT and SDO only. Torque is finite and within the limit, zero whenever the drive is off.
   void check_outbox() const {
-    HEAVE_FUZZ_CHECK(out.count >= 2);
-    can::DriveCommand c;
-    HEAVE_FUZZ_CHECK(can::decode(out.frames[0], c));
-    const double tq = can::lsb_to_torque(c.torque_lsb);
-    HEAVE_FUZZ_CHECK(std::isfinite(tq) && std::abs(tq) <= cfg.control.torque_limit_Nm + can::kTorqueLsbNm);
-    if (core.drive_disabled()) HEAVE_FUZZ_CHECK(c.enable == 0);
+    bool sync = false;
+    for (const can_frame& f : out) sync = sync || canopen::parse_sync(f).has_value();
     const std::int8_t st = core.state();
-    if (st == S::FAULT || st == S::ESTOP) HEAVE_FUZZ_CHECK(c.enable == 0 && core.drive_disabled());
-    if (estop_sent) HEAVE_FUZZ_CHECK(st == S::ESTOP && c.enable == 0);
+    if (!sync) {
+      for (const can_frame& f : out) HEAVE_FUZZ_CHECK(f.can_id != canopen::rpdo_id(1, 4));
+      return;
+    }
+    HEAVE_FUZZ_CHECK(out.count >= 2 && out.frames[0].can_id == canopen::rpdo_id(1, 4) && out.frames[0].can_dlc == 4);
+    const auto cw = static_cast<std::uint16_t>(out.frames[0].data[0] | out.frames[0].data[1] << 8);
+    const auto permille = static_cast<std::int16_t>(out.frames[0].data[2] | out.frames[0].data[3] << 8);
+    const double tq = permille * cfg.devices.rated_torque_mNm * 1e-6;
+    HEAVE_FUZZ_CHECK(std::isfinite(tq) &&
+                     std::abs(tq) <= cfg.control.torque_limit_Nm + cfg.devices.rated_torque_mNm * 1e-6);
+    if (core.drive_disabled()) HEAVE_FUZZ_CHECK(permille == 0);
+    const bool enabling = (cw & 0x000F) == 0x000F;  // enable operation
+    if (st == S::FAULT || st == S::ESTOP) HEAVE_FUZZ_CHECK(permille == 0 && !enabling && core.drive_disabled());
+    if (estop_sent) HEAVE_FUZZ_CHECK(st == S::ESTOP && permille == 0 && !enabling);
   }
 
   void check_status() const {
@@ -112,23 +119,16 @@ struct World {
     }
   }
 
+  // A TPDO of any of the five with arbitrary contents and a length that is right or any.
   void inject_pdo(fuzz::Bytes& in) {
-    const std::uint8_t k = (in.u8() & 1) ? last_sync : in.u8();  // right counter, or any
-    const std::int32_t v = static_cast<std::int32_t>(in.u32());
-    const std::uint8_t bits = in.u8();
-    switch (in.u8() % 4) {
-      case 0:
-        core.on_frame(can::encode(can::LinearEncoderPdo{v, k, bits}), t_us);
-        break;
-      case 1:
-        core.on_frame(can::encode(can::RotaryEncoderPdo{v, k, bits}), t_us);
-        break;
-      case 2:
-        core.on_frame(can::encode(can::LoadCellPdo{v, k, bits}), t_us);
-        break;
-      default:
-        core.on_frame(can::encode(can::DrivePdo{static_cast<std::int16_t>(v), k, bits, in.u16()}), t_us);
-    }
+    static constexpr canid_t kIds[] = {0x181, 0x182, 0x183, 0x184, 0x284};
+    static constexpr std::uint8_t kDlc[] = {6, 6, 5, 8, 8};
+    const std::uint8_t which = in.u8() % 5;
+    can_frame f{};
+    f.can_id = kIds[which];
+    f.can_dlc = (in.u8() & 1) ? kDlc[which] : static_cast<std::uint8_t>(in.u8() % 9);
+    for (std::uint8_t i = 0; i < f.can_dlc; ++i) f.data[i] = in.u8();
+    core.on_frame(f, t_us);
   }
 
   void knob(fuzz::Bytes& in) {

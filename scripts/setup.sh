@@ -21,6 +21,7 @@ packages=(
   chromium                                  # heave monitor's page in headless Chromium (ctest -L browser)
   default-jdk-headless liblcm-java libjchart2d-java  # heave_lcmtypes.jar for lcm-spy / lcm-logplayer-gui (scripts/spy.sh)
   python3-can                               # reads heave-sim/heave-rig --candump logs in test/canopen (candump_programs_test.sh)
+  python3-canmatrix                         # reads common/heave.dbc in ctest canopen.eds (test/canopen/check_eds.py)
 )
 if [[ "${1:-}" == "--cross" ]]; then
   packages+=(g++-aarch64-linux-gnu g++-i686-linux-gnu qemu-user)

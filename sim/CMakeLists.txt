@@ -28,7 +28,7 @@ add_library(heave_sim
   src/fault_spec.cpp
 )
 target_include_directories(heave_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(heave_sim PUBLIC heave_common Eigen3::Eigen PRIVATE heave_config heave_warnings)
+target_link_libraries(heave_sim PUBLIC heave_common heave_canopen Eigen3::Eigen PRIVATE heave_config heave_warnings)
 # -O3 (not in Debug builds): a 1000-flap run takes 6 % less than at -O2 (docs/sim.md §4); no
 # -ffast-math, so the same bits.
 target_compile_options(heave_sim PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)

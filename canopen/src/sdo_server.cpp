@@ -1,6 +1,7 @@
 // The SDO server (CiA 301 §7.2.4.3): expedited and segmented download and upload over an
 // ObjectDictionary. Requests arrive on 0x600 + node, answers go out on 0x580 + node.
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 #include "heave/canopen/cob_id.hpp"
@@ -67,10 +68,17 @@ bool SdoServer::init_download(const std::uint8_t* d, can_frame& out) noexcept {
     const std::size_t n = indicated ? kExpeditedBytes - ((d[0] >> 2) & 0x03)
                                     : std::min(kExpeditedBytes, e->variable_size ? kExpeditedBytes : e->size);
     if (const std::uint32_t code = check_write_size(*e, n); code != 0) return fail(index, sub, code, out);
+    std::array<std::uint8_t, kExpeditedBytes> old{};
+    const std::size_t old_size = e->size;
+    std::memcpy(old.data(), e->storage.data(), std::min(old.size(), e->storage.size()));
     std::memcpy(e->storage.data(), d + 4, n);
     e->size = n;
     phase_ = Phase::None;
-    if (hook_ != nullptr) hook_(hook_context_, *e);
+    if (const std::uint32_t code = hook_ != nullptr ? hook_(hook_context_, *e) : 0; code != 0) {
+      std::memcpy(e->storage.data(), old.data(), std::min(old.size(), e->storage.size()));
+      e->size = old_size;
+      return fail(index, sub, code, out);
+    }
   } else {
     size_known_ = indicated;
     expected_ = indicated ? u32_at(d + 4) : 0;
@@ -104,7 +112,8 @@ bool SdoServer::download_segment(const std::uint8_t* d, can_frame& out) noexcept
   e.size = offset_;
   phase_ = Phase::None;
   entry_ = nullptr;
-  if (hook_ != nullptr) hook_(hook_context_, e);
+  if (const std::uint32_t code = hook_ != nullptr ? hook_(hook_context_, e) : 0; code != 0)
+    return fail(e.index, e.subindex, code, out);
   return true;
 }
 

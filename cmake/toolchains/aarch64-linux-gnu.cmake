@@ -6,3 +6,6 @@ set(HEAVE_CROSS_TRIPLET aarch64-linux-gnu)
 set(HEAVE_CROSS_DEB_ARCH arm64)
 set(HEAVE_CROSS_QEMU qemu-aarch64)
 include(${CMAKE_CURRENT_LIST_DIR}/DebianMultiarch.cmake)
+# GCC 12's -Wmaybe-uninitialized at -O3 flags the std::string destructor of a RigConfig temporary
+# (inside libstdc++'s basic_string.h, GCC PR 107138's family); every member has an initializer.
+set(CMAKE_CXX_FLAGS_INIT "-Wno-maybe-uninitialized")

@@ -10,4 +10,6 @@ set(HEAVE_CROSS_PROCESSOR i686)
 include(${CMAKE_CURRENT_LIST_DIR}/DebianMultiarch.cmake)
 # GCC 12 reports a false -Wrestrict overlap in std::string's operator+ on 32-bit targets at -O3
 # (GCC PR 105329: bogus, inside libstdc++); our code has no overlapping copy, so that warning is off.
-set(CMAKE_CXX_FLAGS_INIT "-Wno-restrict")
+# Its -Wmaybe-uninitialized at -O3 flags the std::string destructor of a RigConfig temporary (inside
+# libstdc++'s basic_string.h, GCC PR 107138's family); every member has an initializer, so it is off too.
+set(CMAKE_CXX_FLAGS_INIT "-Wno-restrict -Wno-maybe-uninitialized")

@@ -17,11 +17,19 @@
 namespace heave::can::detail {
 namespace {
 
-// Standard data frames only (no EFF, no RTR) in the four CANopen groups the protocol uses:
-// 0x080-0x087 SYNC/EMCY, 0x180-0x187 TPDO, 0x200-0x207 RPDO (drive command), 0x700-0x707 heartbeat.
+// Standard data frames only (no EFF, no RTR) of the CANopen functions the protocol uses, for node
+// ids 0..7 (rig.toml's node ids are 1..7, docs/can.md "Configuration"): NMT 0x000, SYNC/EMCY
+// 0x080-0x087, TPDO1 0x180-0x187, RPDO1 0x200-0x207, TPDO2 0x280-0x287, SDO 0x580-0x587 and
+// 0x600-0x607, heartbeat 0x700-0x707.
 constexpr canid_t kGroupMask = CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7F8u;
-constexpr can_filter kRigFilters[] = {
-    {0x080u, kGroupMask}, {0x180u, kGroupMask}, {0x200u, kGroupMask}, {0x700u, kGroupMask}};
+constexpr can_filter kRigFilters[] = {{0x000u, CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_SFF_MASK},
+                                      {0x080u, kGroupMask},
+                                      {0x180u, kGroupMask},
+                                      {0x200u, kGroupMask},
+                                      {0x280u, kGroupMask},
+                                      {0x580u, kGroupMask},
+                                      {0x600u, kGroupMask},
+                                      {0x700u, kGroupMask}};
 // Error classes the rig turns into faults: bus-off, controller problems (RX/TX overflow, error
 // warning/passive), TX timeout, and the restart after bus-off.
 constexpr can_err_mask_t kErrMask = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_TX_TIMEOUT | CAN_ERR_RESTARTED;

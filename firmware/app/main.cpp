@@ -45,12 +45,19 @@ void print_soak(const heave::rig::io::ControlLoop& loop, double seconds) {
   std::printf("deadline misses: %lld\n", static_cast<long long>(loop.deadline_misses()));
 }
 
+// The file's config, or the defaults (checked the same way) without --config.
+heave::rig::RigConfig rig_config(const Args& a) {
+  if (!a.config.empty()) return heave::rig::load_config(a.config);
+  heave::rig::RigConfig defaults;
+  heave::rig::validate_config(defaults);
+  return defaults;
+}
+
 int run(const Args& a) {
   using namespace heave::rig;
   using namespace heave::rig::io;
   // Everything that can be wrong with the setup is found before the first tick.
-  const RigConfig cfg = a.config.empty() ? RigConfig{} : load_config(a.config);
-  if (a.config.empty()) validate_config(cfg);
+  const RigConfig cfg = rig_config(a);
   LoopOptions lo;
   lo.clock = a.clock == "lockstep" ? ClockMode::Lockstep : ClockMode::Realtime;
   lo.wait_policy = a.wait_policy;

@@ -4,6 +4,9 @@ add_library(heave_rig_core
   src/config.cpp
   src/faults.cpp
   src/drivers.cpp
+  src/devices_config.cpp
+  src/device_boot.cpp
+  src/drive_control.cpp
   src/centering_controller.cpp
   src/policy_table.cpp
   src/control_law.cpp
@@ -14,5 +17,5 @@ add_library(heave_rig_core
   src/rig_core_link.cpp
 )
 target_include_directories(heave_rig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(heave_rig_core PUBLIC heave_common heave_config heave_lcmtypes
+target_link_libraries(heave_rig_core PUBLIC heave_common heave_canopen heave_config heave_lcmtypes
                       PRIVATE heave_warnings)

@@ -10,7 +10,8 @@ namespace {
 
 constexpr const char* kForms =
     "accepted items: drop=FRACTION (0..1), silence=linear|rotary|loadcell|drive, encoder-jump=T:COUNTS, "
-    "overrange=T, drive-fault=T (T in simulated seconds >= 0), comma-separated";
+    "overrange=T, drive-fault=T, sdo-abort=NODE:INDEX[:SUB] (hex), drive-disable=T, heartbeat-stop=NODE:T, "
+    "emcy=NODE:T:CODE (hex) (NODE linear|rotary|loadcell|drive, T in simulated seconds >= 0), comma-separated";
 
 double parse_number(std::string_view item, std::string_view text) {
   double v = 0.0;
@@ -38,6 +39,42 @@ heave::can::Node parse_node(std::string_view item, std::string_view v) {
                               "' (expected linear, rotary, loadcell or drive)");
 }
 
+std::uint32_t parse_hex(std::string_view item, std::string_view text, std::uint32_t max) {
+  std::uint32_t v = 0;
+  const auto* end = text.data() + text.size();
+  const auto res = std::from_chars(text.data(), end, v, 16);
+  if (text.empty() || res.ec != std::errc{} || res.ptr != end || v > max)
+    throw std::invalid_argument("--fault: '" + std::string(item) + "': '" + std::string(text) +
+                                "' is not a hexadecimal number up to " + std::to_string(max) + "; " + kForms);
+  return v;
+}
+
+// The CANopen hooks: NODE:REST, REST split at ':' (docs/faults.md, heave-sim's fault hooks).
+void apply_canopen_item(FaultSpec& spec, std::string_view item, std::string_view key, std::string_view value) {
+  const auto colon = value.find(':');
+  if (colon == std::string_view::npos)
+    throw std::invalid_argument("--fault: '" + std::string(item) + "': expected " + std::string(key) + "=NODE:...; " +
+                                kForms);
+  const heave::can::Node node = parse_node(item, value.substr(0, colon));
+  const std::string_view rest = value.substr(colon + 1);
+  const auto c2 = rest.find(':');
+  if (key == "sdo-abort") {
+    spec.sdo_abort_node = node;
+    spec.sdo_abort_index = static_cast<std::uint16_t>(parse_hex(item, rest.substr(0, c2), 0xFFFF));
+    spec.sdo_abort_subindex =
+        c2 == std::string_view::npos ? 0xFF : static_cast<std::uint8_t>(parse_hex(item, rest.substr(c2 + 1), 0xFF));
+  } else if (key == "heartbeat-stop") {
+    spec.heartbeat_stop_node = node;
+    spec.heartbeat_stop_at_s = parse_time(item, rest);
+  } else {
+    if (c2 == std::string_view::npos)
+      throw std::invalid_argument("--fault: '" + std::string(item) + "': expected emcy=NODE:T:CODE; " + kForms);
+    spec.emcy_node = node;
+    spec.emcy_at_s = parse_time(item, rest.substr(0, c2));
+    spec.emcy_code = static_cast<std::uint16_t>(parse_hex(item, rest.substr(c2 + 1), 0xFFFF));
+  }
+}
+
 void apply_item(FaultSpec& spec, std::string_view item) {
   const auto eq = item.find('=');
   if (eq == std::string_view::npos)
@@ -62,6 +99,10 @@ void apply_item(FaultSpec& spec, std::string_view item) {
     spec.over_range_at_s = parse_time(item, value);
   } else if (key == "drive-fault") {
     spec.drive_fault_at_s = parse_time(item, value);
+  } else if (key == "drive-disable") {
+    spec.drive_disable_at_s = parse_time(item, value);
+  } else if (key == "sdo-abort" || key == "heartbeat-stop" || key == "emcy") {
+    apply_canopen_item(spec, item, key, value);
   } else {
     throw std::invalid_argument("--fault: unknown item '" + std::string(key) + "'; " + kForms);
   }

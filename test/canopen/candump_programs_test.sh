@@ -57,4 +57,6 @@ syncs=$(sed -n 's/^heave-sim: \([0-9]*\) SYNCs.*/\1/p' sim.err)
 [[ -n $syncs ]] || fail "heave-sim printed no SYNC count"
 /usr/bin/python3 "$SRC/check_candump.py" --sim sim.log --rig rig.log --channel "$NAME" --sim-syncs "$syncs" \
   --start-us "$start_us" --end-us "$end_us" || fail "the candump logs do not check out"
+# The rig's boot, frame by frame, against CiA 301/402's order (docs/can.md, "Boot sequence").
+/usr/bin/python3 "$SRC/check_boot_order.py" rig.log || fail "heave-rig's boot is out of order"
 echo "PASS: $syncs SYNCs, $(wc -l <sim.log) frames in sim.log, $(wc -l <rig.log) in rig.log"

@@ -5,7 +5,8 @@ python3-can's CanutilsLogReader, the reader of can-utils' candump -l format:
   - timestamps never go back within a log and lie within the run's wall-clock window;
   - heave-sim's log opens with the four devices' boot-up heartbeats (701#00..704#00);
   - heave-sim received exactly the SYNCs it reported, and the rig sent them in the same order;
-  - every SYNC heave-sim received is answered by the four device TPDOs echoing its counter;
+  - every SYNC heave-sim received is answered by the five device TPDOs before the next SYNC (there is
+    no counter echo in CANopen: an answer is what follows its SYNC, docs/can.md "Timing");
   - the TPDOs heave-rig received are, in order, the ones heave-sim sent.
 """
 import argparse
@@ -14,8 +15,7 @@ import sys
 import can
 
 SYNC = 0x080
-DEVICE_TPDOS = (0x181, 0x182, 0x183, 0x184)
-COUNTER_BYTE = {0x181: 4, 0x182: 4, 0x183: 4, 0x184: 2}  # where each TPDO echoes the SYNC counter (docs/can.md)
+DEVICE_TPDOS = (0x181, 0x182, 0x183, 0x184, 0x284)  # docs/can.md's default mapping
 BOOT_UPS = (0x701, 0x702, 0x703, 0x704)
 
 
@@ -69,19 +69,20 @@ def main():
     if rig_syncs[: len(sim_syncs)] != sim_syncs:
         problems.append("the SYNCs heave-sim received are not, in order, the ones heave-rig sent")
 
-    # Each SYNC's counter comes back in each device TPDO sent before the next SYNC.
+    # Each SYNC is answered by every device TPDO exactly once before the next SYNC (the SYNCs of the
+    # rig's first cycles are all answered: the devices are operational before the first SYNC).
     unanswered = 0
     pending = None
     for m in sim + [None]:
         if m is None or m.arbitration_id == SYNC:
-            if pending is not None and pending[1] != set(DEVICE_TPDOS):
+            if pending is not None and sorted(pending) != sorted(DEVICE_TPDOS):
                 unanswered += 1
             if m is not None:
-                pending = (m.data[0], set())
-        elif pending is not None and m.arbitration_id in DEVICE_TPDOS and m.data[COUNTER_BYTE[m.arbitration_id]] == pending[0]:
-            pending[1].add(m.arbitration_id)
+                pending = []
+        elif pending is not None and m.arbitration_id in DEVICE_TPDOS:
+            pending.append(m.arbitration_id)
     if unanswered:
-        problems.append(f"{unanswered} SYNCs in the sim log lack an answer from all four devices")
+        problems.append(f"{unanswered} SYNCs in the sim log lack exactly one answer from each of the five TPDOs")
 
     sim_tpdos = [(m.arbitration_id, bytes(m.data)) for m in sim if m.arbitration_id in DEVICE_TPDOS]
     rig_tpdos = [(m.arbitration_id, bytes(m.data)) for m in rig if m.arbitration_id in DEVICE_TPDOS]

@@ -332,10 +332,11 @@ TEST(Sdo, DownloadHookSeesTheCompletedEntry) {
     std::uint16_t index = 0;
   } seen;
   d.server.on_download(
-      [](void* ctx, const OdEntry& e) noexcept {
+      [](void* ctx, const OdEntry& e) noexcept -> std::uint32_t {
         auto* s = static_cast<Seen*>(ctx);
         ++s->calls;
         s->index = e.index;
+        return 0;
       },
       &seen);
   SdoClient c(kNode);
@@ -347,6 +348,21 @@ TEST(Sdo, DownloadHookSeesTheCompletedEntry) {
   EXPECT_EQ(seen.calls, 1);
   EXPECT_EQ(seen.index, 0x2000);
   EXPECT_EQ(d.od.get<std::uint32_t>(0x2000, 1), 0x04030201u);
+}
+
+TEST(Sdo, AHookThatRefusesAValueAbortsAndKeepsTheOldOne) {
+  Device d;
+  ASSERT_TRUE(d.od.set<std::uint32_t>(0x2000, 1, 0x11111111u));
+  d.server.on_download([](void*, const OdEntry&) noexcept -> std::uint32_t { return sdo_abort::kValueRange; }, nullptr);
+  SdoClient c(kNode);
+  const std::array<std::uint8_t, 4> v{1, 2, 3, 4};
+  can_frame first{};
+  ASSERT_TRUE(c.download(0x2000, 1, v, 0, first));
+  Wire w(c, d.server);
+  w.run(first);
+  EXPECT_EQ(c.status(), SdoStatus::Aborted);
+  EXPECT_EQ(c.abort_code(), sdo_abort::kValueRange);
+  EXPECT_EQ(d.od.get<std::uint32_t>(0x2000, 1), 0x11111111u);
 }
 
 }  // namespace

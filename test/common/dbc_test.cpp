@@ -1,4 +1,4 @@
-// Keeps common/heave.dbc honest: every message the codec encodes is decoded here from the DBC's own
+// Keeps common/heave.dbc honest: every message the rig and the devices send is decoded here from the DBC's own
 // BO_/SG_ definitions (a minimal reader of the subset the file uses) and must give the same values.
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,12 @@
 
 #include <gtest/gtest.h>
 
-#include "heave/common/can_frames.hpp"
+#include "heave/canopen/cob_id.hpp"
+#include "heave/canopen/emcy.hpp"
+#include "heave/canopen/nmt.hpp"
+#include "heave/canopen/sdo.hpp"
+#include "heave/canopen/slave.hpp"
+#include "heave/rig/drivers.hpp"
 
 namespace heave::can {
 namespace {
@@ -69,65 +74,127 @@ class Dbc : public ::testing::Test {
   std::map<unsigned, Message> dbc = read_dbc(HEAVE_DBC_PATH);
 };
 
+// A device's TPDO as canopen::Slave packs it from its objects by the default mapping of docs/can.md.
+struct Device {
+  explicit Device(std::uint8_t node) : slave(node, canopen::Identity{}) {}
+  canopen::Slave slave;
+  can_frame tpdo(int n) {
+    canopen::SlaveOutbox out;
+    slave.on_sync(out);
+    for (std::size_t i = 0; i < out.count; ++i)
+      if (out.frames[i].can_id == canopen::tpdo_id(n, slave.node())) return out.frames[i];
+    ADD_FAILURE() << "no TPDO" << n;
+    return {};
+  }
+  void start() {
+    canopen::SlaveOutbox out;
+    slave.power_on(0, out);
+    slave.on_frame(canopen::make_nmt(canopen::NmtCommand::Start, 0), 0, out);
+  }
+};
+
+canopen::PdoMap map(std::initializer_list<canopen::PdoEntry> e) {
+  canopen::PdoMap m;
+  for (auto x : e) m.push(x);
+  return m;
+}
+
 TEST_F(Dbc, EveryEncodedMessageDecodesToTheSameValues) {
+  using canopen::Access;
+  using canopen::od_entry;
   {
-    auto f = encode(LinearEncoderPdo{-123456, 17, LinearEncoderPdo::kSignalError});
+    Device d(1);
+    std::int32_t pos = -123456;
+    std::uint16_t alarms = 1;
+    d.slave.add(od_entry(0x6004, 0, Access::ReadOnly, pos));
+    d.slave.add(od_entry(0x6503, 0, Access::ReadOnly, alarms));
+    d.slave.set_default_tpdo(1, map({{0x6004, 0, 32}, {0x6503, 0, 16}}), true);
+    d.start();
+    const can_frame f = d.tpdo(1);
     const auto& m = dbc.at(f.can_id);
     EXPECT_NEAR(value(m, f, "position"), -0.123456, 1e-12);
-    EXPECT_EQ(value(m, f, "counter"), 17);
-    EXPECT_EQ(value(m, f, "signal_error"), 1);
+    EXPECT_EQ(value(m, f, "position_error"), 1);
   }
   {
-    auto f = encode(RotaryEncoderPdo{-5001, 3, RotaryEncoderPdo::kIndexSeen});
+    Device d(3);
+    std::int32_t pv = -8000000;
+    std::uint8_t status = 0x02;
+    d.slave.add(od_entry(0x9130, 1, Access::ReadOnly, pv));
+    d.slave.add(od_entry(0x6150, 1, Access::ReadOnly, status));
+    d.slave.set_default_tpdo(1, map({{0x9130, 1, 32}, {0x6150, 1, 8}}), true);
+    d.start();
+    const can_frame f = d.tpdo(1);
     const auto& m = dbc.at(f.can_id);
-    EXPECT_EQ(value(m, f, "counts"), -5001);
-    EXPECT_EQ(value(m, f, "index_seen"), 1);
-    EXPECT_EQ(value(m, f, "signal_error"), 0);
+    EXPECT_EQ(value(m, f, "process_value"), -8000000);
+    EXPECT_EQ(value(m, f, "positive_overload"), 1);
+    EXPECT_EQ(value(m, f, "not_valid"), 0);
   }
   {
-    auto f = encode(LoadCellPdo{-8000000, 250, LoadCellPdo::kOverRange});
+    Device d(4);
+    std::uint16_t sw = 0x0237, err = 0x2310;
+    std::int16_t torque = -12345, current = 1500;
+    std::int32_t position = -5001, velocity = 10000;
+    d.slave.add(od_entry(0x6041, 0, Access::ReadOnly, sw));
+    d.slave.add(od_entry(0x6077, 0, Access::ReadOnly, torque));
+    d.slave.add(od_entry(0x6078, 0, Access::ReadOnly, current));
+    d.slave.add(od_entry(0x603F, 0, Access::ReadOnly, err));
+    d.slave.add(od_entry(0x6064, 0, Access::ReadOnly, position));
+    d.slave.add(od_entry(0x606C, 0, Access::ReadOnly, velocity));
+    d.slave.set_default_tpdo(1, map({{0x6041, 0, 16}, {0x6077, 0, 16}, {0x6078, 0, 16}, {0x603F, 0, 16}}), true);
+    d.slave.set_default_tpdo(2, map({{0x6064, 0, 32}, {0x606C, 0, 32}}), true);
+    d.start();
+    can_frame f = d.tpdo(1);
     const auto& m = dbc.at(f.can_id);
-    EXPECT_EQ(value(m, f, "raw"), -8000000);
-    EXPECT_EQ(value(m, f, "counter"), 250);
-    EXPECT_EQ(value(m, f, "over_range"), 1);
+    EXPECT_EQ(value(m, f, "state"), 0x37);
+    EXPECT_EQ(value(m, f, "remote"), 1);
+    EXPECT_NEAR(value(m, f, "torque_actual"), -1.2345, 1e-9) << "per mille of the rated 100 mN m";
+    EXPECT_NEAR(value(m, f, "current_actual"), 1.5, 1e-9) << "per mille of the rated 1000 mA";
+    EXPECT_EQ(value(m, f, "error_code"), 0x2310);
+    f = d.tpdo(2);
+    EXPECT_NEAR(value(dbc.at(f.can_id), f, "position_actual"), -5001 / 5000.0, 1e-9);
+    EXPECT_NEAR(value(dbc.at(f.can_id), f, "velocity_actual"), 2.0, 1e-9);
   }
   {
-    auto f = encode(DrivePdo{-1234, 9, DrivePdo::kFault | DrivePdo::kCurrentLimit, 0x2310});
+    static const heave::rig::RigConfig defaults;  // a temporary trips GCC 12's -Wmaybe-uninitialized (cross -O3)
+    const can_frame f = heave::rig::encode_drive_rpdo(defaults, 0x000F, -1.2345);
     const auto& m = dbc.at(f.can_id);
-    EXPECT_NEAR(value(m, f, "current"), -1.234, 1e-12);
-    EXPECT_EQ(value(m, f, "enabled"), 0);
-    EXPECT_EQ(value(m, f, "fault"), 1);
-    EXPECT_EQ(value(m, f, "current_limit"), 1);
-    EXPECT_EQ(value(m, f, "fault_code"), 0x2310);
+    EXPECT_NEAR(value(m, f, "target_torque"), -1.2345, 1e-9);
+    EXPECT_EQ(value(m, f, "controlword"), 0x000F);
   }
   {
-    auto f = encode(DriveCommand{torque_to_lsb(-1.2345), 1, 77});
-    const auto& m = dbc.at(f.can_id);
-    EXPECT_NEAR(value(m, f, "torque"), -1.2345, 1e-9);
-    EXPECT_EQ(value(m, f, "enable"), 1);
-    EXPECT_EQ(value(m, f, "counter"), 77);
-  }
-  {
-    auto f = encode(Sync{200});
+    const can_frame f = canopen::make_sync(200);
     EXPECT_EQ(value(dbc.at(f.can_id), f, "counter"), 200);
+    const can_frame n = canopen::make_nmt(canopen::NmtCommand::ResetCommunication, 3);
+    EXPECT_EQ(value(dbc.at(n.can_id), n, "command"), 0x82);
+    EXPECT_EQ(value(dbc.at(n.can_id), n, "node_id"), 3);
   }
-  for (Node n : {Node::LinearEncoder, Node::RotaryEncoder, Node::LoadCell, Node::Drive, Node::Rig}) {
-    auto f = encode(Heartbeat{n, Heartbeat::kPreOperational});
+  for (std::uint8_t n = 1; n <= 4; ++n) {
+    const can_frame f = canopen::make_heartbeat(n, canopen::NmtState::PreOperational);
     ASSERT_TRUE(dbc.count(f.can_id)) << "heartbeat of node " << int(n);
     EXPECT_EQ(value(dbc.at(f.can_id), f, "nmt_state"), 0x7F);
-  }
-  for (Node n : {Node::LinearEncoder, Node::RotaryEncoder, Node::LoadCell, Node::Drive}) {
-    auto f = encode(Emergency{n, Emergency::kSensorFault, 0x81, {}});
-    ASSERT_TRUE(dbc.count(f.can_id)) << "EMCY of node " << int(n);
-    EXPECT_EQ(value(dbc.at(f.can_id), f, "error_code"), Emergency::kSensorFault);
-    EXPECT_EQ(value(dbc.at(f.can_id), f, "error_register"), 0x81);
+    canopen::Emcy e;
+    e.node = n;
+    e.error_code = 0x5030;
+    e.error_register = 0x81;
+    const can_frame g = canopen::make_emcy(e);
+    ASSERT_TRUE(dbc.count(g.can_id)) << "EMCY of node " << int(n);
+    EXPECT_EQ(value(dbc.at(g.can_id), g, "error_code"), 0x5030);
+    EXPECT_EQ(value(dbc.at(g.can_id), g, "error_register"), 0x81);
+    const can_frame q = canopen::sdo_frame::make(canopen::sdo_rx_id(n), 0x40, 0x1018, 2);
+    ASSERT_TRUE(dbc.count(q.can_id)) << "SDO request to node " << int(n);
+    EXPECT_EQ(value(dbc.at(q.can_id), q, "command_specifier"), 2) << "initiate upload";
+    EXPECT_EQ(value(dbc.at(q.can_id), q, "index"), 0x1018);
+    EXPECT_EQ(value(dbc.at(q.can_id), q, "subindex"), 2);
+    ASSERT_TRUE(dbc.count(canopen::sdo_tx_id(n))) << "SDO response of node " << int(n);
   }
 }
 
-TEST_F(Dbc, DescribesNoMessageTheCodecDoesNotKnow) {
-  EXPECT_EQ(dbc.size(), 15u);  // SYNC, 4 PDOs, DRIVE_COMMAND, 4 EMCY, 5 heartbeats
-  EXPECT_TRUE(dbc.count(kSyncId));
-  EXPECT_TRUE(dbc.count(kDriveCommandId));
+TEST_F(Dbc, DescribesNoMessageTheProtocolDoesNotUse) {
+  // NMT, SYNC, 4 EMCY, 5 TPDOs, 1 RPDO, 4 SDO requests, 4 SDO responses, 4 heartbeats.
+  EXPECT_EQ(dbc.size(), 24u);
+  EXPECT_TRUE(dbc.count(canopen::kSyncId));
+  EXPECT_TRUE(dbc.count(canopen::kNmtId));
+  EXPECT_TRUE(dbc.count(canopen::rpdo_id(1, 4)));
 }
 
 // A candump -l log (HEAVE_CANDUMP_LOG; scripts/vm-test.sh records one on vcan0 inside a VM): every

@@ -1,5 +1,5 @@
 // Test harness around RigCore + MockRig: ticks the pair in lockstep and checks every drive
-// command (finite, within the limit, disabled whenever the core says the drive is off).
+// command (finite, within the limit, zero torque whenever the core says the drive is off).
 #pragma once
 
 #include <cmath>
@@ -8,7 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "heave/common/can_frames.hpp"
+#include "heave/canopen/cob_id.hpp"
+#include "heave/canopen/nmt.hpp"
 #include "heave/common/messages.hpp"
 #include "heave/common/waveform.hpp"
 #include "heave/rig/faults.hpp"
@@ -61,17 +62,26 @@ struct Harness {
     }
     return done();
   }
+  // The drive's RPDO1 (controlword, target torque in per mille of 6076h) then SYNC, once booted.
   void check_command() {
+    bool has_sync = false;
+    for (const can_frame& f : out) has_sync = has_sync || co::parse_sync(f).has_value();
+    if (!has_sync) return;  // a boot cycle: NMT and SDO only
     ASSERT_GE(out.count, 2u);
-    can::DriveCommand c;
-    ASSERT_TRUE(can::decode(out.frames[0], c)) << "first frame of every tick is DRIVE_COMMAND";
-    const double tq = can::lsb_to_torque(c.torque_lsb);
+    ASSERT_EQ(out.frames[0].can_id, co::rpdo_id(1, 4)) << "first frame of every tick is the drive's RPDO1";
+    ASSERT_EQ(out.frames[0].can_dlc, 4);
+    const auto permille = static_cast<std::int16_t>(out.frames[0].data[2] | (out.frames[0].data[3] << 8));
+    const double tq = double(permille) * cfg.devices.rated_torque_mNm * 1e-6;
     const bool ok = std::isfinite(tq) && std::abs(tq) <= cfg.control.torque_limit_Nm + 1e-4 &&
-                    (!core.drive_disabled() || c.enable == 0);
+                    (!core.drive_disabled() || permille == 0);
     if (!ok) ++bad_commands;
-    can::Sync s;
-    ASSERT_TRUE(can::decode(out.frames[1], s)) << "second frame is SYNC";
-    ASSERT_EQ(s.counter, c.counter) << "DRIVE_COMMAND carries the counter of the SYNC that follows it";
+    const auto sync = co::parse_sync(out.frames[1]);
+    ASSERT_TRUE(sync.has_value()) << "second frame is SYNC";
+    ASSERT_GE(sync->counter, 1);
+  }
+  // Until every device is configured and started (docs/can.md, "Boot sequence").
+  void boot() {
+    ASSERT_TRUE(run_until([&] { return core.booted(); }, 2000)) << "the boot did not finish";
   }
 
   CommandDecision command(std::int8_t cmd) {
@@ -93,6 +103,7 @@ struct Harness {
   }
 
   void centre() {
+    boot();
     ticks(2);  // first contact: CENTER is refused until every device has answered a SYNC
     ASSERT_TRUE(command(heave::command_t::CENTER).accepted);
     ASSERT_TRUE(run_until([&] { return state() == heave::status_t::READY || state() == heave::status_t::FAULT; },

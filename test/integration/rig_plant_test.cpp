@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "heave/canopen/nmt.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/io/wakeup.hpp"
 #include "heave/simrig/sim_rig.hpp"
@@ -251,6 +252,67 @@ TEST(RigPlantFaults, LoadCellOverRangeDisablesTheDriveAtOnce) {
 TEST(RigPlantFaults, DriveFaultDisablesTheDriveAtOnce) {
   // The drive sends EMCY and sets its status fault bit in the same answer: either code is right.
   check_fault({"drive-fault=@", FaultCode::DriveEmergency, FaultCode::DriveFault, 1.3, 0.003});
+}
+
+// The CANopen faults of docs/faults.md, injected by heave-sim's hooks.
+TEST(RigPlantFaults, TheDriveLeavingOperationEnabledDisablesAtOnce) {
+  check_fault({"drive-disable=@", FaultCode::DriveLeftOperation, FaultCode::DriveLeftOperation, 1.3, 0.003});
+}
+
+TEST(RigPlantFaults, ANodeMissingHeartbeatsIsHeartbeatLost) {
+  // The rotary encoder's PDOs go on; its heartbeat producer stops: lost after heartbeat_timeout_s.
+  check_fault({"heartbeat-stop=rotary:@", FaultCode::HeartbeatLost, FaultCode::HeartbeatLost, 1.3, 0.5 + 0.1 + 0.003});
+}
+
+TEST(RigPlantFaults, AnEmcyFromTheDriveDisablesAtOnceAndIsNamed) {
+  check_fault({"emcy=drive:@:4210", FaultCode::DriveEmergency, FaultCode::DriveEmergency, 1.3, 0.003});
+  SimRigOptions o = options();
+  o.faults = heave::sim::FaultSpec::parse("emcy=drive:0.5:4210");
+  SimRig rig(o);
+  ASSERT_TRUE(rig.run_until([&] { return rig.state() == std::int8_t{S::FAULT}; }, 2000));
+  rig.run_ticks(60);
+  const std::string msg = rig.core().status_snapshot().fault_message;
+  EXPECT_NE(msg.find("error code 4210h"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("emperature"), std::string::npos) << "the code's CiA 301 class is named: " << msg;
+}
+
+// An SDO abort at configuration stops the boot: DEVICE_CONFIG naming node, object and abort text;
+// no node is started and the drive is never enabled, CENTER included.
+TEST(RigPlantFaults, AnSdoAbortAtConfigurationStopsTheBootAndNeverEnablesTheDrive) {
+  SimRigOptions o = options();
+  o.faults = heave::sim::FaultSpec::parse("sdo-abort=drive:1A00");
+  SimRig rig(o);
+  ASSERT_TRUE(rig.run_until([&] { return rig.state() == std::int8_t{S::FAULT}; }, 2000));
+  rig.command(heave::command_t::CENTER);
+  for (int i = 0; i < 1500; ++i) {
+    rig.step();
+    ASSERT_FALSE(rig.devices().drive_enabled()) << "tick " << i;
+  }
+  EXPECT_FALSE(rig.core().booted());
+  EXPECT_EQ(rig.devices().nmt_state(heave::can::Node::Drive), heave::canopen::NmtState::PreOperational);
+  EXPECT_EQ(rig.devices().nmt_state(heave::can::Node::LinearEncoder), heave::canopen::NmtState::PreOperational)
+      << "no node is started";
+  const S st = rig.core().status_snapshot();
+  EXPECT_EQ(st.fault_code, static_cast<std::int32_t>(FaultCode::DeviceConfig)) << st.fault_message;
+  EXPECT_NE(st.fault_message.find("node 4, object 1A00h:00: SDO abort 08000020h"), std::string::npos)
+      << st.fault_message;
+  EXPECT_NE(st.fault_message.find("cannot be transferred"), std::string::npos) << st.fault_message;
+}
+
+// A node that reboots mid-run (boot-up heartbeat while Operational) is DEVICE_NOT_OPERATIONAL;
+// CLEAR_FAULT boots every node again and CENTER then works.
+TEST(RigPlantFaults, ANodeThatRebootsIsNotOperationalAndClearFaultBootsAgain) {
+  SimRig rig(options());
+  ASSERT_TRUE(rig.center());
+  rig.devices().handle(heave::canopen::make_nmt(heave::canopen::NmtCommand::ResetNode, 3));  // as a power glitch would
+  ASSERT_TRUE(rig.run_until([&] { return rig.state() == std::int8_t{S::FAULT}; }, 2000));
+  rig.run_ticks(60);
+  EXPECT_EQ(rig.core().status_snapshot().fault_code, static_cast<std::int32_t>(FaultCode::DeviceNotOperational));
+  EXPECT_FALSE(rig.devices().drive_enabled());
+  rig.run_ticks(300);  // a pre-operational heartbeat of node 3 is heard
+  ASSERT_TRUE(rig.command(heave::command_t::CLEAR_FAULT).accepted);
+  ASSERT_TRUE(rig.run_until([&] { return rig.state() == std::int8_t{S::IDLE}; }, 100));
+  ASSERT_TRUE(rig.center()) << rig.core().status_snapshot().fault_message;
 }
 
 TEST(RigPlantFaults, CanBusOffErrorFrameDisablesTheDriveAtOnce) {

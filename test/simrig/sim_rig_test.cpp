@@ -63,14 +63,18 @@ TEST(SimRig, AFreshRigIsIdleAtTimeZeroOnItsOwnBus) {
 
 TEST(SimRig, EachStepIsOneTickOfSimulatedTime) {
   SimRig rig(quiet_options());
+  int boot_cycles = 0;
   for (int k = 1; k <= 200; ++k) {
     rig.step();
     ASSERT_EQ(rig.loop().sim_time_us(), std::int64_t{k} * 1000) << k;
     ASSERT_DOUBLE_EQ(rig.sim_time_s(), k * spec::kTick_s) << k;
     ASSERT_EQ(rig.core().ticks(), k);
-    // The devices stepped the plant once per SYNC.
-    ASSERT_NEAR(rig.plant().truth().t_s, k * spec::kTick_s, 1e-9) << k;
+    // The devices stepped the plant once per SYNC; the boot's cycles send none (docs/can.md).
+    if (rig.devices().stats().syncs == 0) boot_cycles = k;
+    ASSERT_NEAR(rig.plant().truth().t_s, (k - boot_cycles) * spec::kTick_s, 1e-9) << k;
   }
+  EXPECT_GT(boot_cycles, 10) << "NMT reset, the SDO configuration of four nodes, NMT start";
+  EXPECT_LT(boot_cycles, 100);
   EXPECT_EQ(rig.state(), std::int8_t{S::IDLE}) << "ticking alone moves nothing";
 }
 
@@ -127,6 +131,7 @@ TEST(SimRig, ValidSineIsAcceptedAndOneBeyondTheRigsLimitsIsRejectedWithReasons) 
 TEST(SimRig, KilledDevicesAreASensorTimeoutWithinTheLostSamplesLimit) {
   const SimRigOptions o = quiet_options();
   SimRig rig(o);
+  ASSERT_TRUE(rig.run_until([&] { return rig.core().booted(); }, 1000));
   rig.run_ticks(20);  // first contact: from now on silence counts (rig_core.hpp)
   ASSERT_EQ(rig.state(), std::int8_t{S::IDLE});
   ASSERT_EQ(rig.core().status_snapshot().lost_samples, 0);

@@ -16,12 +16,13 @@ namespace {
 std::string num(double v) { return config::format_number(v); }
 
 void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
-  const std::set<std::string> sections{"calibration", "reward", "centering", "control", "safety", "link", "limits"};
+  const std::set<std::string> sections{"calibration", "reward", "centering", "control",
+                                       "safety",      "link",   "limits",    "devices"};
   for (auto&& [k, v] : root) {
     if (!sections.count(std::string(k.str())))
       throw ConfigError(
           std::string(src) + ": [" + std::string(k.str()) +
-          "] is not a known section; known: calibration, reward, centering, control, safety, link, limits");
+          "] is not a known section; known: calibration, reward, centering, control, safety, link, limits, devices");
   }
   TomlSection cal(root, "calibration", src);
   cal.real("linear_m_per_count", c.calibration.linear_m_per_count, 0.0, 1e-3, true);
@@ -59,7 +60,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   ctl.real("kd_filter_hz", c.control.kd_filter_hz, 0.0, 500.0, true);
   ctl.real("ff_Nm_per_mps", c.control.ff_Nm_per_mps, -1e4, 1e4);
   ctl.real("ff_Nm_per_mps2", c.control.ff_Nm_per_mps2, -1e4, 1e4);
-  ctl.real("torque_limit_Nm", c.control.torque_limit_Nm, 0.0, 3.2767, true);  // int16 setpoint at 1e-4 N m
+  ctl.real("torque_limit_Nm", c.control.torque_limit_Nm, 0.0, 100.0, true);  // and below the drive's range
   ctl.real("torque_rate_limit_Nm_per_s", c.control.torque_rate_limit_Nm_per_s, 0.0, 1e6, true);
   ctl.real("ramp_speed_mps", c.control.ramp_speed_mps, 0.0, 1.0, true);
   ctl.reject_unknown();
@@ -78,7 +79,6 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
 
   TomlSection lnk(root, "link", src);
   lnk.real("status_rate_hz", c.link.status_rate_hz, 1.0, 1000.0);
-  lnk.real("heartbeat_period_s", c.link.heartbeat_period_s, 0.001, 10.0);
   lnk.boolean("raw_samples", c.link.raw_samples);
   lnk.path("key_file", c.link.key_file);
   lnk.boolean("allow_unsigned", c.link.allow_unsigned);
@@ -91,6 +91,7 @@ void read_all(const toml::table& root, std::string_view src, RigConfig& c) {
   lim.real("min_period_s", c.limits.min_period_s, 0.01, 100.0);
   lim.real("max_period_s", c.limits.max_period_s, 0.01, 100.0);
   lim.reject_unknown();
+  read_devices(root, src, c.devices);
 }
 
 }  // namespace
@@ -126,8 +127,7 @@ void validate_config(const RigConfig& c) {
            " must be below a quarter of centering.stroke_m");
   need(c.calibration.loadcell_N_per_count != 0.0,
        "calibration.loadcell_N_per_count must not be 0 (the sign may be negative)");
-  need(c.link.heartbeat_period_s >= c.control.tick_period_s,
-       "link.heartbeat_period_s must be at least control.tick_period_s");
+  validate_devices(c.devices, c.control.torque_limit_Nm);
 }
 
 RigConfig parse_config(std::string_view toml_text, std::string_view source) {

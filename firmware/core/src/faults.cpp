@@ -3,6 +3,10 @@
 #include <array>
 #include <cstdio>
 
+#include "heave/canopen/cia402.hpp"
+#include "heave/canopen/emcy.hpp"
+#include "heave/canopen/sdo.hpp"
+
 namespace heave::rig {
 
 namespace {
@@ -39,7 +43,11 @@ constexpr std::array<FaultInfo, kNumFaultCodes> kTable{{
     {FaultCode::TareNotAtRest, "TARE_NOT_AT_REST", A::DisableNow,
      "z moved more than calibration.tare_rest_tolerance_m during the load-cell tare"},
     {FaultCode::DeviceNotOperational, "DEVICE_NOT_OPERATIONAL", A::DisableNow,
-     "a device's heartbeat reports the NMT state stopped"},
+     "a device's heartbeat reports an NMT state other than operational (stopped, pre-operational, a reboot)"},
+    {FaultCode::DeviceConfig, "DEVICE_CONFIG", A::DisableNow,
+     "boot: a device refused or did not answer its configuration, or its identity does not match rig.toml"},
+    {FaultCode::DriveLeftOperation, "DRIVE_LEFT_OPERATION", A::DisableNow,
+     "the drive left Operation enabled on its own while the rig was driving it"},
 }};
 }  // namespace
 
@@ -53,6 +61,34 @@ std::string_view fault_action_name(FaultAction action) noexcept {
                                            : "finish the period, ramp to centre, hold (READY); reported until START";
 }
 
+namespace {
+// What the CANopen side adds: the object and abort text of a failed boot, the error code's name.
+std::string detail_text(const FaultRecord& f) {
+  char buf[96];
+  if (f.code == FaultCode::DeviceConfig) {
+    std::snprintf(buf, sizeof buf, "; node %d, object %04Xh:%02X: ", f.detail, unsigned(f.object_index),
+                  unsigned(f.object_subindex));
+    std::string s(buf);
+    if (f.abort_code != 0) {
+      std::snprintf(buf, sizeof buf, "SDO abort %08Xh ", unsigned(f.abort_code));
+      s += buf;
+      s += heave::canopen::sdo_abort_text(f.abort_code);
+    } else {
+      std::snprintf(buf, sizeof buf, "read 0x%08X, rig.toml expects 0x%08X", unsigned(std::uint32_t(f.value)),
+                    unsigned(std::uint32_t(f.limit)));
+      s += buf;
+    }
+    return s;
+  }
+  if (f.code == FaultCode::DriveFault || f.code == FaultCode::DriveEmergency) {
+    const auto code = static_cast<std::uint16_t>(f.code == FaultCode::DriveFault ? f.detail : f.value);
+    std::snprintf(buf, sizeof buf, "; error code %04Xh: ", unsigned(code));
+    return std::string(buf) + std::string(heave::canopen::emcy_class_name(code));
+  }
+  return {};
+}
+}  // namespace
+
 std::string format_fault(const FaultRecord& f) {
   if (f.code == FaultCode::None) return "";
   const FaultInfo& info = fault_info(f.code);
@@ -63,6 +99,7 @@ std::string format_fault(const FaultRecord& f) {
   s += ": ";
   s += info.summary;
   s += buf;
+  s += detail_text(f);
   s += "; action: ";
   s += fault_action_name(info.action);
   return s;

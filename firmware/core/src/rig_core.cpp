@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "heave/common/can_frames.hpp"
+#include "heave/canopen/nmt.hpp"
 
 #include "rig_core_impl.hpp"
 
@@ -20,10 +20,10 @@ RigCore::Impl::Impl(const RigConfig& c)
       safety(c),
       centering(c.centering, c.calibration, c.control.tick_period_s),
       law(c.control),
-      reward(c.reward, c.control.tick_period_s) {
+      reward(c.reward, c.control.tick_period_s),
+      boot(c) {
   const double dt = c.control.tick_period_s;
   status_every = std::max<std::int64_t>(1, std::llround(1.0 / (c.link.status_rate_hz * dt)));
-  heartbeat_every = std::max<std::int64_t>(1, std::llround(c.link.heartbeat_period_s / dt));
 }
 
 RewardSample RigCore::Impl::reward_sample(const Sample& s, double err) const noexcept {
@@ -31,8 +31,10 @@ RewardSample RigCore::Impl::reward_sample(const Sample& s, double err) const noe
       s.xdot_mps, s.force_N, s.zdot_mps, s.rate_radps, err, last_saturated, s.answer_expected && !s.all_fresh};
 }
 
+// The drive's latched fault is not a reason to refuse CLEAR_FAULT: clearing it is what the fault
+// reset after CLEAR_FAULT does (docs/faults.md).
 bool RigCore::Impl::cause_cleared(const Sample& s) const noexcept {
-  return s.all_fresh && !s.loadcell_over_range && !s.drive_fault && !s.linear_signal_error && !s.rotary_signal_error;
+  return s.all_fresh && !s.loadcell_over_range && !s.linear_signal_error && !s.rotary_signal_error;
 }
 
 void RigCore::Impl::fault(const FaultRecord& f) noexcept {
@@ -55,7 +57,11 @@ void RigCore::Impl::apply_command(const CommandItem& c, const Sample& s, std::in
     center_command = c;
     return;
   }
-  const CommandResult r = director.command(c.command, cause_cleared(s));
+  // A failed boot, or every device alive (heartbeats) with one no longer Operational (it rebooted
+  // or was stopped), is cleared by booting again: nothing moves until every device is configured
+  // and answering. Silent devices are a cause that stays: CLEAR_FAULT is refused.
+  const bool reboot = c.command == C::CLEAR_FAULT && (boot.failed() || (!s.all_fresh && devices_restartable(now_us)));
+  const CommandResult r = director.command(c.command, reboot || cause_cleared(s));
   if (!r.accepted) {
     refusal = r.refusal;
     refusal_event = event_counter.fetch_add(1, std::memory_order_relaxed);
@@ -86,6 +92,12 @@ void RigCore::Impl::apply_command(const CommandItem& c, const Sample& s, std::in
   } else if (c.command == C::CLEAR_FAULT && after == RigState::Idle && before != RigState::Idle) {
     safety.arm(now_us);
     tables.clear();
+    drive.request_fault_reset();
+    if (reboot) {
+      boot.restart();
+      boot_reported = false;
+      contact = false;
+    }
   } else if (after == RigState::Idle && before == RigState::Centering) {
     centering.abort();
   }
@@ -94,6 +106,7 @@ void RigCore::Impl::apply_command(const CommandItem& c, const Sample& s, std::in
 void RigCore::Impl::apply_commands(const Sample& s, std::int64_t now_us) noexcept {
   if (estop_request.exchange(false, std::memory_order_acq_rel)) {
     director.command(heave::command_t::ESTOP);  // drive disabled in this very tick
+    estop_now = true;
     centering.abort();
     reward.stop();
     tables.clear();
@@ -230,6 +243,70 @@ ControlOutput RigCore::Impl::control(const Sample& s, std::int64_t now_us) noexc
   }
 }
 
+bool RigCore::Impl::devices_restartable(std::int64_t now_us) const noexcept {
+  bool one_not_operational = false;
+  for (int i = 0; i < kNumDevices; ++i) {
+    const auto d = static_cast<Device>(i);
+    const std::int64_t heard = drivers.last_heard_us(d);
+    if (heard < 0 || double(now_us - heard) > cfg.safety.heartbeat_timeout_s * 1e6) return false;
+    one_not_operational = one_not_operational || drivers.nmt_state(d) != 0x05;
+  }
+  return one_not_operational;
+}
+
+// A CENTER that came before every device answered waits at most heartbeat_timeout_s.
+void RigCore::Impl::expire_center_wait(std::int64_t now_us) noexcept {
+  if (!center_waiting || double(now_us - center_waiting_since_us) <= cfg.safety.heartbeat_timeout_s * 1e6) return;
+  center_waiting = false;
+  refusal =
+      "CENTER refused: not every device has answered a SYNC (or finished its configuration at boot; check the bus URI "
+      "and that the devices or heave-sim run)";
+  refusal_event = event_counter.fetch_add(1, std::memory_order_relaxed);
+}
+
+// Before every device is configured (docs/can.md, "Boot sequence") the cycle runs the boot and
+// answers the host; no SYNC, no PDO, the drive untouched.
+void RigCore::Impl::boot_tick(const Sample& s, std::int64_t now_us, FrameOutbox& out) noexcept {
+  boot.step(now_us, out);
+  if (boot.failed() && !boot_reported) {
+    boot_reported = true;
+    const DeviceBoot::Failure& b = boot.failure();
+    FaultRecord f{FaultCode::DeviceConfig, double(b.read), double(b.expected), tick_count, b.node};
+    f.object_index = b.index;
+    f.object_subindex = b.subindex;
+    f.abort_code = b.abort_code;
+    fault(f);
+  }
+  apply_commands(s, now_us);
+  expire_center_wait(now_us);
+  take_policies(now_us);
+  if (shutdown_request.load(std::memory_order_relaxed)) director.shutdown();
+  if (boot.done()) safety.arm(now_us);  // heartbeats are timed from the devices' start
+  estop_now = false;
+  publish(s, ControlOutput{}, now_us);
+  drive_off.store(true, std::memory_order_release);
+  answered.store(false, std::memory_order_relaxed);
+}
+
+// The drive's controlword for this tick and whether torque may flow (docs/can.md, "The drive").
+std::uint16_t RigCore::Impl::drive_step(const Sample& s, bool want, bool& enable) noexcept {
+  std::uint16_t cw = drive.step(s.drive_statusword, want, estop_now);
+  if (drive.left_operation())
+    fault(FaultRecord{FaultCode::DriveLeftOperation, double(s.drive_statusword), 0.0, tick_count,
+                      static_cast<std::int32_t>(drive.state())});
+  if (drive.gave_up() && !gave_up_reported)
+    fault(
+        FaultRecord{FaultCode::DriveFault, double(DriveControl::kMaxFaultResets), 0.0, tick_count, s.drive_fault_code});
+  gave_up_reported = drive.gave_up();
+  const RigState st = director.state();
+  enable =
+      director.drive_enabled() && !(st == RigState::Centering && centering.phase() == CenteringController::Phase::Tare);
+  if (!enable && want && cw != heave::canopen::cia402::controlword::kQuickStop)
+    cw = heave::canopen::cia402::controlword::kDisableVoltage;  // a fault this very tick
+  enable = enable && drive.operation_enabled();
+  return cw;
+}
+
 void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
   out.clear();
   if (!armed) {
@@ -239,6 +316,7 @@ void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
   }
   ++tick_count;
   const Sample s = drivers.take();
+  if (!boot.done()) return boot_tick(s, now_us, out);
   if (!contact && s.all_fresh) {
     // Until every device has answered once (a bus or heave-sim started later), silence is not a
     // fault: nothing can move yet (CENTER is refused). From first contact on, it is.
@@ -248,13 +326,8 @@ void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
   if (center_waiting && contact) {
     center_waiting = false;
     apply_command(center_command, s, now_us);
-  } else if (center_waiting && double(now_us - center_waiting_since_us) > cfg.safety.heartbeat_timeout_s * 1e6) {
-    center_waiting = false;
-    refusal =
-        "CENTER refused: not every device has answered a SYNC (check the bus URI and that the devices or heave-sim "
-        "run)";
-    refusal_event = event_counter.fetch_add(1, std::memory_order_relaxed);
   }
+  expire_center_wait(now_us);
   apply_commands(s, now_us);
   take_policies(now_us);
   if (shutdown_request.load(std::memory_order_relaxed)) director.shutdown();
@@ -269,6 +342,7 @@ void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
   ctx.running = st == RigState::Running;
   ctx.last_host_us = last_host_us;
   ctx.contact = contact;
+  ctx.drive_resetting = drive.resetting();
   if (const FaultRecord f = safety.check(s, drivers.events(), drivers, ctx); f.code != FaultCode::None) fault(f);
 
   ControlOutput u = control(s, now_us);
@@ -276,18 +350,18 @@ void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
     fault(Safety::non_finite(u.torque_Nm, tick_count));
     u = ControlOutput{};
   }
-  const bool enable =
+  const bool want =
       director.drive_enabled() && !(st == RigState::Centering && centering.phase() == CenteringController::Phase::Tare);
+  bool enable = false;
+  const std::uint16_t cw = drive_step(s, want, enable);
   if (!enable) u.torque_Nm = 0.0;
   last_saturated = u.saturated && enable;
 
-  const auto k = static_cast<std::uint8_t>(sync_counter + 1);
-  out.push(encode_drive_command(u.torque_Nm, enable, k));
-  out.push(heave::can::encode(heave::can::Sync{k}));
-  if (tick_count % heartbeat_every == 1 % heartbeat_every)
-    out.push(heave::can::encode(heave::can::Heartbeat{heave::can::Node::Rig, heave::can::Heartbeat::kOperational}));
-  sync_counter = k;
-  drivers.sync_sent(k);
+  sync_counter = static_cast<std::uint8_t>(sync_counter % heave::canopen::kMaxSyncCounter + 1);
+  out.push(encode_drive_rpdo(cfg, cw, u.torque_Nm));
+  out.push(heave::canopen::make_sync(sync_counter));
+  drivers.sync_sent();
+  estop_now = false;
 
   publish(s, u, now_us);
   drive_off.store(!enable, std::memory_order_release);
@@ -341,9 +415,20 @@ void RigCore::Impl::publish(const Sample& s, const ControlOutput& u, std::int64_
 RigCore::RigCore(const RigConfig& cfg) : impl_(std::make_unique<Impl>(cfg)) {}
 RigCore::~RigCore() = default;
 
-void RigCore::on_frame(const can_frame& f, std::int64_t rx_time_us) noexcept { impl_->drivers.on_frame(f, rx_time_us); }
+void RigCore::on_frame(const can_frame& f, std::int64_t rx_time_us) noexcept {
+  if (impl_->boot.done())
+    impl_->drivers.on_frame(f, rx_time_us);
+  else
+    impl_->boot.on_frame(f, rx_time_us);
+}
 void RigCore::tick(std::int64_t now_us, FrameOutbox& out) noexcept { impl_->tick(now_us, out); }
-bool RigCore::all_answered() const noexcept { return impl_->drivers.all_answered(); }
+// Booting, the answers awaited are boot-ups and SDO responses; the cycle that ends the boot sent
+// no SYNC, so nothing is awaited after it.
+bool RigCore::all_answered() const noexcept {
+  if (!impl_->boot.done()) return !impl_->boot.awaiting();
+  return !impl_->drivers.sync_outstanding() || impl_->drivers.all_answered();
+}
+bool RigCore::booted() const noexcept { return impl_->boot.done(); }
 void RigCore::request_shutdown() noexcept { impl_->shutdown_request.store(true, std::memory_order_release); }
 bool RigCore::safe_to_exit() const noexcept {
   return impl_->shutdown_request.load(std::memory_order_acquire) && impl_->drive_off.load(std::memory_order_acquire);

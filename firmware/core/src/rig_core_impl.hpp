@@ -8,7 +8,9 @@
 
 #include "heave/rig/centering_controller.hpp"
 #include "heave/rig/control_law.hpp"
+#include "heave/rig/device_boot.hpp"
 #include "heave/rig/director.hpp"
+#include "heave/rig/drive_control.hpp"
 #include "heave/rig/drivers.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/policy_table.hpp"
@@ -56,6 +58,11 @@ struct RigCore::Impl {
   RewardSample reward_sample(const Sample& s, double err) const noexcept;
   bool cause_cleared(const Sample& s) const noexcept;
   void publish(const Sample& s, const ControlOutput& u, std::int64_t now_us) noexcept;
+  void expire_center_wait(std::int64_t now_us) noexcept;
+  // Every device's heartbeat within the timeout, and one not Operational: a boot would restart them.
+  bool devices_restartable(std::int64_t now_us) const noexcept;
+  void boot_tick(const Sample& s, std::int64_t now_us, FrameOutbox& out) noexcept;
+  std::uint16_t drive_step(const Sample& s, bool want, bool& enable) noexcept;
 
   RigConfig cfg;
   Drivers drivers;
@@ -65,6 +72,8 @@ struct RigCore::Impl {
   PolicyTables tables;
   RewardCalculator reward;
   Director director;
+  DeviceBoot boot;
+  DriveControl drive;
 
   SpscQueue<PolicyEntry, 16> policy_q;
   SpscQueue<CommandItem, 32> command_q;
@@ -74,7 +83,10 @@ struct RigCore::Impl {
 
   // RT-only state
   std::int64_t tick_count = 0;
-  std::uint8_t sync_counter = 0;
+  std::uint8_t sync_counter = 0;  // CiA 301 SYNC counter, 1..240
+  bool boot_reported = false;     // the boot's failure has become a fault
+  bool gave_up_reported = false;  // the drive's fault resets ran out and that is a fault
+  bool estop_now = false;         // this tick's e-stop: quick stop to the drive
   bool armed = false;
   bool centred = false;
   bool contact = false;         // every device has answered a SYNC since start-up
@@ -91,7 +103,6 @@ struct RigCore::Impl {
   std::int64_t settled_ticks = 0;
   bool last_saturated = false;
   std::int64_t status_every = 50;
-  std::int64_t heartbeat_every = 100;
   const char* refusal = nullptr;
   std::int64_t refusal_event = -1;
   std::int64_t dropped_trials = 0, dropped_raw = 0;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "heave/common/can_frames.hpp"
+
 namespace heave::rig {
 
 namespace {
@@ -23,7 +25,7 @@ FaultRecord Safety::non_finite(double value, std::int64_t tick) noexcept {
   return make(FaultCode::NonFinite, value, 0.0, tick);
 }
 
-FaultRecord Safety::sensors(const Sample& s, std::int64_t tick) noexcept {
+FaultRecord Safety::sensors(const Sample& s, const Drivers& drv, std::int64_t tick) noexcept {
   const bool lin = s.fresh[int(Device::Linear)], rot = s.fresh[int(Device::Rotary)];
   if (s.answer_expected && contact_) {
     lost_in_row_ = s.all_fresh ? 0 : lost_in_row_ + 1;
@@ -36,7 +38,7 @@ FaultRecord Safety::sensors(const Sample& s, std::int64_t tick) noexcept {
   }
   if (s.linear_signal_error || s.rotary_signal_error)
     return make(FaultCode::EncoderSignal, 1.0, 0.0, tick,
-                s.linear_signal_error ? int(heave::can::Node::LinearEncoder) : int(heave::can::Node::RotaryEncoder));
+                drv.node(s.linear_signal_error ? Device::Linear : Device::Rotary));
   // A jump is judged only between two consecutive fresh samples (a gap legitimately moves more).
   if (lin && prev_fresh_[int(Device::Linear)] && std::abs(s.dz_m) > cfg_.linear_jump_m)
     return make(FaultCode::LinearEncoderJump, std::abs(s.dz_m), cfg_.linear_jump_m, tick);
@@ -47,7 +49,8 @@ FaultRecord Safety::sensors(const Sample& s, std::int64_t tick) noexcept {
     return make(FaultCode::LoadCellOverRange, double(s.loadcell_raw), heave::can::kLoadCellAdcFullScale, tick);
   if (std::abs(s.force_N) > cfg_.loadcell_limit_N)
     return make(FaultCode::LoadCellOverRange, std::abs(s.force_N), cfg_.loadcell_limit_N, tick);
-  if (s.drive_fault) return make(FaultCode::DriveFault, s.drive_fault_code, 0.0, tick, s.drive_fault_code);
+  if (s.drive_fault && !drive_resetting_)
+    return make(FaultCode::DriveFault, s.drive_fault_code, 0.0, tick, s.drive_fault_code);
   return FaultRecord{};
 }
 
@@ -63,7 +66,7 @@ FaultRecord Safety::bus(BusEvents& ev, const Drivers& drv, const SafetyContext& 
   }
   if (ev.not_operational) {
     ev.not_operational = false;
-    return make(FaultCode::DeviceNotOperational, ev.not_operational_state, heave::can::Heartbeat::kOperational, tick,
+    return make(FaultCode::DeviceNotOperational, ev.not_operational_state, 0x05 /* operational */, tick,
                 ev.not_operational_node);
   }
   const double timeout_us = cfg_.heartbeat_timeout_s * 1e6;
@@ -72,7 +75,7 @@ FaultRecord Safety::bus(BusEvents& ev, const Drivers& drv, const SafetyContext& 
     const std::int64_t since = ctx.now_us - (heard > armed_us_ ? heard : armed_us_);
     if (double(since) > timeout_us)
       return make(FaultCode::HeartbeatLost, since * 1e-6, cfg_.heartbeat_timeout_s, tick,
-                  int(device_node(static_cast<Device>(i))));
+                  int(drv.node(static_cast<Device>(i))));
   }
   if (ev.rx_overflow) {
     ev.rx_overflow = false;
@@ -87,8 +90,9 @@ FaultRecord Safety::bus(BusEvents& ev, const Drivers& drv, const SafetyContext& 
 
 FaultRecord Safety::check(const Sample& s, BusEvents& ev, const Drivers& drv, const SafetyContext& ctx) noexcept {
   contact_ = ctx.contact;
+  drive_resetting_ = ctx.drive_resetting;
   if (FaultRecord f = bus(ev, drv, ctx); f.code != FaultCode::None) return f;
-  if (FaultRecord f = sensors(s, ctx.tick); f.code != FaultCode::None) return f;
+  if (FaultRecord f = sensors(s, drv, ctx.tick); f.code != FaultCode::None) return f;
   if (ctx.centred && std::abs(s.z_m) > cfg_.travel_limit_m)
     return make(FaultCode::TravelLimit, std::abs(s.z_m), cfg_.travel_limit_m, ctx.tick);
   if (ctx.drive_active && std::abs(s.zdot_mps) > cfg_.speed_limit_mps)

@@ -46,12 +46,14 @@ constexpr Expected kDocumented[] = {
     {FaultCode::CenteringTimeout, 18, "CENTERING_TIMEOUT", D},
     {FaultCode::TareNotAtRest, 19, "TARE_NOT_AT_REST", D},
     {FaultCode::DeviceNotOperational, 20, "DEVICE_NOT_OPERATIONAL", D},
+    {FaultCode::DeviceConfig, 21, "DEVICE_CONFIG", D},
+    {FaultCode::DriveLeftOperation, 22, "DRIVE_LEFT_OPERATION", D},
 };
 
 bool contains(const std::string& s, std::string_view part) { return s.find(part) != std::string::npos; }
 
 TEST(Faults, CodesNamesAndActionsMatchTheDocumentedTable) {
-  static_assert(static_cast<int>(std::size(kDocumented)) + 1 == kNumFaultCodes, "docs/faults.md lists codes 1..20");
+  static_assert(static_cast<int>(std::size(kDocumented)) + 1 == kNumFaultCodes, "docs/faults.md lists codes 1..22");
   for (const Expected& e : kDocumented) {
     EXPECT_EQ(static_cast<int>(e.code), e.number) << e.name;  // the number HEAVE_STATUS carries
     const FaultInfo& fi = fault_info(e.code);
@@ -59,7 +61,7 @@ TEST(Faults, CodesNamesAndActionsMatchTheDocumentedTable) {
     EXPECT_EQ(fi.name, e.name) << e.number;
     EXPECT_EQ(fi.action, e.action) << e.name;
   }
-  EXPECT_EQ(static_cast<int>(FaultCode::DeviceNotOperational), kNumFaultCodes - 1);
+  EXPECT_EQ(static_cast<int>(FaultCode::DriveLeftOperation), kNumFaultCodes - 1);
 }
 
 TEST(Faults, NoneIsCodeZeroAndNamedNone) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "heave/canopen/emcy.hpp"
+#include "heave/canopen/nmt.hpp"
 #include "heave/common/reward_integrator.hpp"
 
 #include "rig_harness.hpp"
@@ -231,25 +233,22 @@ INSTANTIATE_TEST_SUITE_P(
     Faults, RigCoreFault,
     ::testing::Values(
         FaultCase{"SensorTimeout", FaultCode::SensorTimeout, [](Harness& h) { h.rig.silent[2] = 25; }},
-        FaultCase{"StaleCounter", FaultCode::SensorTimeout, [](Harness& h) { h.rig.stale_linear = true; }},
         FaultCase{"LinearJump", FaultCode::LinearEncoderJump, [](Harness& h) { h.rig.linear_jump_counts = 20000; }},
         FaultCase{"Signal", FaultCode::EncoderSignal, [](Harness& h) { h.rig.linear_signal_error = true; }},
         FaultCase{"OverRange", FaultCode::LoadCellOverRange, [](Harness& h) { h.rig.loadcell_over_range = true; }},
         FaultCase{"DriveFault", FaultCode::DriveFault, [](Harness& h) { h.rig.drive_fault = true; }},
         FaultCase{"Emcy", FaultCode::DriveEmergency,
                   [](Harness& h) {
-                    heave::can::Emergency e;
-                    e.node = heave::can::Node::Drive;
-                    e.error_code = heave::can::Emergency::kOverTemperature;
-                    h.core.on_frame(heave::can::encode(e), h.t_us);
+                    heave::canopen::Emcy e;
+                    e.node = 4;
+                    e.error_code = 0x4210;  // temperature, device
+                    h.core.on_frame(heave::canopen::make_emcy(e), h.t_us);
                   }},
         FaultCase{"BusOff", FaultCode::CanBusOff,
                   [](Harness& h) { h.core.on_frame(error_frame(CAN_ERR_BUSOFF), h.t_us); }},
         FaultCase{"DeviceStopped", FaultCode::DeviceNotOperational,
                   [](Harness& h) {
-                    h.core.on_frame(heave::can::encode(heave::can::Heartbeat{heave::can::Node::LoadCell,
-                                                                             heave::can::Heartbeat::kStopped}),
-                                    h.t_us);
+                    h.core.on_frame(heave::canopen::make_heartbeat(3, heave::canopen::NmtState::Stopped), h.t_us);
                   }},
         FaultCase{"HeartbeatLost", FaultCode::HeartbeatLost,
                   [](Harness& h) {
@@ -413,22 +412,30 @@ TEST(RigCore, SilenceBeforeFirstContactIsNotAFaultButBlocksCentering) {
 TEST(RigCore, CenterSentBeforeFirstContactWaitsForIt) {
   Harness h;
   ASSERT_TRUE(h.command(C::CENTER).accepted);  // before any tick: no device has answered yet
-  ASSERT_TRUE(h.run_until([&] { return h.state() == S::CENTERING; }, 5));
+  ASSERT_TRUE(h.run_until([&] { return h.state() == S::CENTERING; }, 500)) << "the boot, then centering";
   ASSERT_TRUE(h.run_until([&] { return h.state() == S::READY; }, 40000));
 }
 
-TEST(RigCore, LockstepAnswersAndTheRigHeartbeat) {
+TEST(RigCore, BootsFirstThenAnswersLockstep) {
   Harness h;
   h.core.tick(h.t_us, h.out);
-  EXPECT_FALSE(h.core.all_answered());
-  int heartbeats = 0;
-  for (const can_frame& f : h.out) {
-    heave::can::Heartbeat hb;
-    if (heave::can::decode(f, hb) && hb.node == heave::can::Node::Rig) ++heartbeats;
-  }
-  EXPECT_EQ(heartbeats, 1) << "the rig announces itself on the first tick";
+  ASSERT_EQ(h.out.count, 1u);
+  EXPECT_EQ(h.out.frames[0].can_id, 0x000u) << "the first frame is NMT";
+  EXPECT_EQ(h.out.frames[0].data[0], 0x82) << "reset communication";
+  EXPECT_EQ(h.out.frames[0].data[1], 0) << "to all nodes";
+  EXPECT_FALSE(h.core.all_answered()) << "the boot-ups answer the reset";
   h.rig.handle(h.core, h.out, h.t_us);
   EXPECT_TRUE(h.core.all_answered());
+  h.boot();
+  EXPECT_EQ(h.rig.linear.state(), heave::canopen::NmtState::Operational);
+  EXPECT_EQ(h.rig.drive.state(), heave::canopen::NmtState::Operational);
+  EXPECT_EQ(h.rig.mode, 10) << "cyclic synchronous torque";
+  EXPECT_EQ(h.rig.drive.heartbeat_ms(), 100);
+  h.core.tick(h.t_us, h.out);
+  EXPECT_FALSE(h.core.all_answered());
+  h.rig.handle(h.core, h.out, h.t_us);
+  EXPECT_TRUE(h.core.all_answered());
+  EXPECT_FALSE(h.rig.enabled) << "no power before CENTER";
 }
 
 }  // namespace

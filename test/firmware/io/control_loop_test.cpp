@@ -8,27 +8,32 @@
 
 #include <gtest/gtest.h>
 
+#include "heave/canopen/nmt.hpp"
 #include "heave/common/can_bus.hpp"
-#include "heave/common/can_frames.hpp"
 #include "heave/common/clock.hpp"
 #include "heave/rig/config.hpp"
 #include "heave/rig/faults.hpp"
 #include "heave/rig/io/wakeup.hpp"
 #include "heave/rig/rig_core.hpp"
 
+#include "../rig_mock.hpp"
+
 namespace heave::rig::io {
 namespace {
 
 using namespace std::chrono_literals;
-using heave::can::Node;
 
 std::string unique_bus(const char* tag) { return std::string("inproc:loop-") + tag + "-" + std::to_string(::getpid()); }
 
-// Four well-behaved devices at rest: answer every SYNC k with the PDOs echoing k, heartbeat every
-// 100 SYNCs (= 100 ms of device time). A test double of heave-sim's emulator without a plant.
+// The four CANopen devices of the RigCore tests' mock (test/firmware/rig_mock.hpp) on a bus, in a
+// thread of their own: they answer the boot and every SYNC. A test double of heave-sim's emulator.
 class EchoDevices {
  public:
   explicit EchoDevices(const std::string& uri) : bus_(heave::can::open_bus(uri)) {
+    devices_.sink = [](void* c, const can_frame& f, std::int64_t) noexcept {
+      static_cast<heave::can::Bus*>(c)->send(f);
+    };
+    devices_.sink_context = bus_.get();
     thread_ = std::thread([this] { run(); });
   }
   ~EchoDevices() {
@@ -40,22 +45,20 @@ class EchoDevices {
  private:
   void run() {
     can_frame f;
+    std::int64_t now_us = 0;
     while (!stop_) {
       if (!bus_->wait_readable(2ms)) continue;
       while (bus_->receive(f)) {
-        heave::can::Sync s;
-        if (!heave::can::decode(f, s)) continue;
-        if (syncs++ % 100 == 0)
-          for (Node n : {Node::LinearEncoder, Node::RotaryEncoder, Node::LoadCell, Node::Drive})
-            bus_->send(heave::can::encode(heave::can::Heartbeat{n, heave::can::Heartbeat::kOperational}));
-        bus_->send(heave::can::encode(heave::can::LinearEncoderPdo{0, s.counter, 0}));
-        bus_->send(heave::can::encode(heave::can::RotaryEncoderPdo{0, s.counter, 0}));
-        bus_->send(heave::can::encode(heave::can::LoadCellPdo{0, s.counter, 0}));
-        bus_->send(heave::can::encode(heave::can::DrivePdo{0, s.counter, 0, 0}));
+        if (heave::canopen::parse_sync(f)) {
+          ++syncs;
+          now_us += 1000;  // device time: a millisecond a SYNC
+        }
+        devices_.handle_frames(&f, &f + 1, now_us);
       }
     }
   }
   std::unique_ptr<heave::can::Bus> bus_;
+  heave::rig::test::MockRig devices_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -191,7 +194,9 @@ TEST(ControlLoop, LockstepTimeoutCountsLostSamplesAndFaults) {
   const LoopOptions o = lockstep_options();
   ControlLoop loop(core, *bus, o);
   {
-    EchoDevices devices(uri);  // first contact: from now on silence counts (rig_core.hpp)
+    EchoDevices devices(uri);  // the boot, then first contact: from now on silence counts (rig_core.hpp)
+    for (int i = 0; i < 2000 && !core.booted(); ++i) loop.step();
+    ASSERT_TRUE(core.booted());
     for (int i = 0; i < 30; ++i) loop.step();
   }
   ASSERT_EQ(core.state(), std::int8_t{heave::status_t::IDLE});

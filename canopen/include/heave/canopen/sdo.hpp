@@ -27,7 +27,11 @@ constexpr std::uint32_t kUnsupportedAccess = 0x06010000;
 constexpr std::uint32_t kWriteOnly = 0x06010001;
 constexpr std::uint32_t kReadOnly = 0x06010002;
 constexpr std::uint32_t kNoObject = 0x06020000;
+constexpr std::uint32_t kNotMappable = 0x06040041;
+constexpr std::uint32_t kPdoLengthExceeded = 0x06040042;
 constexpr std::uint32_t kParameterIncompatible = 0x06040043;
+constexpr std::uint32_t kValueRange = 0x06090030;
+constexpr std::uint32_t kDeviceState = 0x08000022;
 constexpr std::uint32_t kLengthMismatch = 0x06070010;
 constexpr std::uint32_t kLengthTooHigh = 0x06070012;
 constexpr std::uint32_t kLengthTooLow = 0x06070013;
@@ -93,7 +97,10 @@ class SdoClient {
 class SdoServer {
  public:
   // Called after a download completed into `entry` (e.g. an emulated device applying a setting).
-  using DownloadHook = void (*)(void* context, const OdEntry& entry) noexcept;
+  // It returns 0 to accept the value or an abort code to refuse it: the server then answers with
+  // that abort and, for an expedited download, puts the entry's old bytes back (a hook refusing a
+  // segmented download restores the value itself).
+  using DownloadHook = std::uint32_t (*)(void* context, const OdEntry& entry) noexcept;
 
   SdoServer(std::uint8_t node, ObjectDictionary& od, std::int64_t timeout_us = kDefaultSdoTimeout_us) noexcept
       : node_(node), od_(od), timeout_us_(timeout_us) {}

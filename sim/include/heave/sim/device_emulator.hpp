@@ -1,19 +1,24 @@
-// The four CAN devices of docs/design.md §3.4 (linear encoder, rotary encoder, load cell, drive) on a Plant.
+// The four CANopen devices of docs/can.md on a Plant: a CiA 406 linear and rotary encoder, a CiA
+// 404 measuring amplifier for the load cell and a CiA 402 servo drive in cyclic synchronous torque,
+// each a canopen::Slave (NMT, SDO server, heartbeat, PDOs by whatever mapping the master wrote) with
+// the profile's objects (sim/eds/ describes each exactly).
 //
-// LOCKSTEP CONTRACT: on SYNC with counter k the emulator advances the plant by one tick (1 ms) with
-// the most recent DRIVE_COMMAND's torque (0 when disabled or faulted), then sends the four PDOs
-// echoing k. DRIVE_COMMAND frames only set the torque for the next step. Each device sends a
-// heartbeat every 100 ms of simulated time and an EMCY when a fault starts. Frames are built with
-// heave::can::encode/decode only.
+// LOCKSTEP CONTRACT: on SYNC the drive applies the controlword and target torque of the last RPDO
+// (synchronous RPDO), the emulator advances the plant by one tick (1 ms) with that torque (0 unless
+// the drive is in Operation enabled), then every Operational device sends its TPDOs. Heartbeats
+// follow 1017h in simulated time (advanced by SYNCs); an EMCY when a fault starts.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "heave/canopen/nmt.hpp"
+#include "heave/canopen/slave.hpp"
 #include "heave/common/can_bus.hpp"
 #include "heave/common/can_frames.hpp"
 #include "heave/sim/plant.hpp"
@@ -27,6 +32,11 @@ namespace heave::sim {
 //   encoder-jump=T:COUNTS   from time T the linear encoder reads COUNTS more
 //   overrange=T             from time T the load cell reports over-range (and EMCY)
 //   drive-fault=T           at time T the drive faults: power stage off, status fault, EMCY
+//   sdo-abort=NODE:INDEX[:SUB]   that device aborts every SDO access to the object (08000020h)
+//   drive-disable=T         at time T the drive leaves Operation enabled for Switch on disabled
+//   heartbeat-stop=NODE:T   that device sends no heartbeat from time T on (its PDOs go on)
+//   emcy=NODE:T:CODE        that device sends an EMCY with the (hex) error code at time T
+// NODE is linear, rotary, loadcell or drive.
 struct FaultSpec {
   double drop_fraction = 0.0;
   std::optional<heave::can::Node> silent;
@@ -34,6 +44,15 @@ struct FaultSpec {
   std::int32_t encoder_jump_counts = 0;
   double over_range_at_s = -1.0;
   double drive_fault_at_s = -1.0;
+  std::optional<heave::can::Node> sdo_abort_node;
+  std::uint16_t sdo_abort_index = 0;
+  std::uint8_t sdo_abort_subindex = 0xFF;  // 0xFF: every subindex
+  double drive_disable_at_s = -1.0;
+  std::optional<heave::can::Node> heartbeat_stop_node;
+  double heartbeat_stop_at_s = -1.0;
+  std::optional<heave::can::Node> emcy_node;
+  double emcy_at_s = -1.0;
+  std::uint16_t emcy_code = 0;
 
   // Throws std::invalid_argument naming the bad item and the accepted forms.
   static FaultSpec parse(std::string_view text);
@@ -51,44 +70,49 @@ struct EmulatorStats {
 class DeviceEmulator {
  public:
   DeviceEmulator(Plant& plant, heave::can::Bus& bus, const FaultSpec& faults = {}, std::uint64_t seed = 1) noexcept;
+  ~DeviceEmulator();
+  DeviceEmulator(const DeviceEmulator&) = delete;
+  DeviceEmulator& operator=(const DeviceEmulator&) = delete;
 
   // Handles every frame waiting on the bus; returns how many SYNCs it answered. Never blocks.
   int poll() noexcept;
   // Handles one frame (the bus-free path, for tests).
   void handle(const can_frame& frame) noexcept;
-  // Sends the boot-up heartbeats (NMT state 0x00) of the four devices.
+  // Power on: the four devices initialise and send their boot-up (pre-operational, no PDOs).
   void boot() noexcept;
 
   const EmulatorStats& stats() const noexcept { return stats_; }
   double sim_time_s() const noexcept { return sim_time_s_; }
   double commanded_torque_Nm() const noexcept { return torque_Nm_; }
-  bool drive_enabled() const noexcept { return enabled_; }
-  bool drive_faulted() const noexcept { return drive_faulted_; }
+  bool drive_enabled() const noexcept;  // the power stage is on (Operation enabled)
+  bool drive_faulted() const noexcept;
+  heave::canopen::NmtState nmt_state(heave::can::Node n) const noexcept;
 
  private:
-  void on_sync(std::uint8_t counter) noexcept;
-  void send_pdos(std::uint8_t counter) noexcept;
-  void send_heartbeats() noexcept;
+  struct Devices;
+  void on_sync() noexcept;
+  void update_objects() noexcept;
   void check_faults() noexcept;
   void send_emcy(heave::can::Node node, std::uint16_t code) noexcept;
   void send(heave::can::Node from, const can_frame& frame) noexcept;
+  void send_all(heave::can::Node from, const heave::canopen::SlaveOutbox& out) noexcept;
   void flush() noexcept;  // hands the frames queued by send() to the bus in one burst
   bool drop_draw() noexcept;
+  std::int64_t now_us() const noexcept;
 
   Plant& plant_;
   heave::can::Bus& bus_;
   FaultSpec faults_;
   std::uint64_t rng_;
+  std::unique_ptr<Devices> dev_;
   EmulatorStats stats_{};
-  std::array<can_frame, 16> pending_{};  // one SYNC's answer: four PDOs, heartbeats, an EMCY
+  std::array<can_frame, 32> pending_{};  // one SYNC's answer: five TPDOs, heartbeats, an EMCY
   std::size_t pending_count_ = 0;
   double sim_time_s_ = 0.0;
-  double next_heartbeat_s_ = 0.0;
   double torque_Nm_ = 0.0;
-  bool enabled_ = false;
-  bool drive_faulted_ = false;
   bool over_range_reported_ = false;
   bool jump_active_ = false;
+  bool drive_fault_sent_ = false, drive_disable_done_ = false, emcy_sent_ = false;
 };
 
 }  // namespace heave::sim

@@ -10,6 +10,7 @@
 #include "heave/common/error.hpp"
 #include "heave/common/rig_spec.hpp"
 #include "heave/common/waveform.hpp"
+#include "heave/rig/devices_config.hpp"
 
 namespace heave::rig {
 
@@ -73,9 +74,8 @@ struct SafetyConfig {
 };
 
 struct LinkConfig {
-  double status_rate_hz = 20.0;     // HEAVE_STATUS publishing rate [Hz]
-  double heartbeat_period_s = 0.1;  // the rig's own CAN heartbeat period [s]
-  bool raw_samples = true;          // queue one raw_sample_t per tick for HEAVE_RAW [-]
+  double status_rate_hz = 20.0;  // HEAVE_STATUS publishing rate [Hz]
+  bool raw_samples = true;       // queue one raw_sample_t per tick for HEAVE_RAW [-]
   // HMAC-SHA256 key (hex, mode 600): when set only signed, fresh policies/commands pass
   // (docs/hardening.md). Relative to the config file's directory. "" = no key: heave-rig then
   // refuses to start unless allow_unsigned says unsigned operation is meant (secure by default).
@@ -91,6 +91,7 @@ struct RigConfig {
   ControlConfig control;
   SafetyConfig safety;
   LinkConfig link;
+  DevicesConfig devices;
   // The rig's own limits, the last word on every policy; amplitude below the stroke's half.
   heave::WaveformLimits limits{0.055, 1.0, 40.0, 0.25, 10.0};
   bool operator==(const RigConfig&) const = default;

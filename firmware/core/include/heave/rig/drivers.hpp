@@ -1,7 +1,8 @@
-// Drivers: the four CAN devices seen as calibrated signals (docs/design.md §3.4, §4). Frames are decoded as
-// they arrive (on_frame); once per tick take() turns the PDOs that echo the last SYNC into one
-// Sample in SI units. A PDO with a stale counter is not fresh: the previous value is held and the
-// device counts as lost for that tick. All of it is noexcept and allocation-free.
+// Drivers: the four CANopen devices seen as calibrated signals (docs/design.md §3.4, docs/can.md).
+// Frames are decoded as they arrive (on_frame); once per tick take() turns the TPDOs received since
+// the last SYNC into one Sample in SI units, reading each mapped object where rig.toml's mapping
+// puts it. A device whose TPDOs did not all arrive is not fresh: its previous value is held and it
+// counts as lost for that tick. All of it is noexcept and allocation-free.
 #pragma once
 
 #include <linux/can.h>
@@ -9,14 +10,15 @@
 #include <array>
 #include <cstdint>
 
-#include "heave/common/can_frames.hpp"
+#include "heave/canopen/pdo.hpp"
 #include "heave/rig/config.hpp"
 
 namespace heave::rig {
 
 enum class Device : std::uint8_t { Linear = 0, Rotary = 1, LoadCell = 2, Drive = 3 };
 inline constexpr int kNumDevices = 4;
-heave::can::Node device_node(Device d) noexcept;
+// The device's node id in the config.
+std::uint8_t device_node(const RigConfig& cfg, Device d) noexcept;
 
 // One tick's calibrated sensor values.
 struct Sample {
@@ -37,9 +39,10 @@ struct Sample {
   bool linear_signal_error = false;
   bool rotary_signal_error = false;
   bool loadcell_over_range = false;
-  bool drive_fault = false;
-  bool drive_enabled = false;
-  std::uint16_t drive_fault_code = 0;
+  bool drive_fault = false;    // statusword bit 3
+  bool drive_enabled = false;  // statusword: Operation enabled
+  std::uint16_t drive_statusword = 0;
+  std::uint16_t drive_fault_code = 0;  // 603Fh
 };
 
 // Events that are not per-tick samples: latched until the safety check reads and clears them.
@@ -54,7 +57,7 @@ struct BusEvents {
   std::uint8_t not_operational_node = 0;
   std::uint8_t not_operational_state = 0;
   std::uint32_t unknown_frames = 0;
-  std::uint32_t stale_pdos = 0;  // PDOs whose counter did not match the SYNC they answered
+  std::uint32_t stale_pdos = 0;  // TPDOs that arrived with no SYNC outstanding
 };
 
 class Drivers {
@@ -62,9 +65,10 @@ class Drivers {
   explicit Drivers(const RigConfig& cfg) noexcept;
 
   void on_frame(const can_frame& f, std::int64_t rx_time_us) noexcept;
-  // The tick sent SYNC `counter`: PDOs echoing it are fresh from now on.
-  void sync_sent(std::uint8_t counter) noexcept;
+  // The tick sent a SYNC: TPDOs received from now on answer it.
+  void sync_sent() noexcept;
   bool all_answered() const noexcept;
+  bool sync_outstanding() const noexcept { return sync_outstanding_; }
   // Consume the answers to the last SYNC into a Sample (held values where not fresh).
   Sample take() noexcept;
 
@@ -74,33 +78,51 @@ class Drivers {
   void set_tare_counts(double tare) noexcept { tare_counts_ = tare; }
   double tare_counts() const noexcept { return tare_counts_; }
 
-  // Heartbeats: last time each device was heard (any frame counts as alive, like CANopen's
-  // heartbeat consumer fed by the node's heartbeat). -1 when never heard.
+  // Heartbeats (CiA 301 heartbeat consumer): the last time each device's heartbeat was heard; -1
+  // when never. Its PDOs do not count: a node whose heartbeat producer stopped is lost.
   std::int64_t last_heard_us(Device d) const noexcept { return last_heard_us_[static_cast<int>(d)]; }
+  std::uint8_t node(Device d) const noexcept { return fields_[static_cast<int>(d)].node; }
+  // The NMT state of the device's last heartbeat (0x05 operational; 0xFF before the first).
+  std::uint8_t nmt_state(Device d) const noexcept { return nmt_state_[static_cast<int>(d)]; }
   BusEvents& events() noexcept { return events_; }
   const BusEvents& events() const noexcept { return events_; }
 
  private:
+  struct Fields {
+    std::uint8_t node = 0;
+    std::uint8_t tpdos = 0;  // which TPDOs (bit 0: TPDO1, bit 1: TPDO2) the device sends
+    // (TPDO number 0/1, field); bytes == 0: not mapped.
+    struct Where {
+      std::uint8_t pdo = 0;
+      heave::canopen::PdoField field{};
+    };
+    Where value, flags, torque, current, error;
+  };
   struct Latest {
-    std::int32_t value = 0;
-    std::uint8_t counter = 0;
-    std::uint8_t flags = 0;
-    std::uint16_t extra = 0;
-    bool valid = false;  // a PDO arrived since the last take()
+    std::array<can_frame, 2> frame{};
+    std::uint8_t got = 0;  // bits of the TPDOs received since the SYNC
   };
   void note_heard(Device d, std::int64_t t) noexcept;
+  int index_of_node(std::uint8_t node) const noexcept;
+  bool keep_pdo(int device, int pdo, const can_frame& f) noexcept;
+  static std::uint32_t read_u(const Latest& l, const Fields::Where& w) noexcept;
+  static std::int32_t read_i(const Latest& l, const Fields::Where& w) noexcept;
+  bool fresh(int device) const noexcept;
 
+  std::array<Fields, kNumDevices> fields_{};
+  std::array<int, kNumDevices> dlc_tpdo1_{}, dlc_tpdo2_{};
   double m_per_count_;
   double rad_per_count_;
   double N_per_count_;
   double radius_m_;
   double dt_s_;
+  double current_A_per_permille_;
   double centre_counts_ = 0.0;
   double tare_counts_;
-  std::uint8_t expected_ = 0;
   bool sync_outstanding_ = false;
   std::array<Latest, kNumDevices> latest_{};
   std::array<std::int64_t, kNumDevices> last_heard_us_{-1, -1, -1, -1};
+  std::array<std::uint8_t, kNumDevices> nmt_state_{0xFF, 0xFF, 0xFF, 0xFF};
   // Held state between fresh samples.
   Sample held_{};
   bool have_linear_ = false;
@@ -113,7 +135,10 @@ class Drivers {
   BusEvents events_{};
 };
 
-// DRIVE_COMMAND for a torque [N m] at the motor shaft; non-finite torque encodes 0 and disabled.
-can_frame encode_drive_command(double torque_Nm, bool enable, std::uint8_t counter) noexcept;
+// The drive's RPDO1: controlword and the target torque [N m] at the motor shaft in per mille of the
+// rated torque, saturating at the int16 range; a non-finite torque encodes 0.
+can_frame encode_drive_rpdo(const RigConfig& cfg, std::uint16_t controlword, double torque_Nm) noexcept;
+// Target torque in per mille of rated_torque_mNm, saturated; non-finite -> 0.
+std::int16_t torque_to_permille(double torque_Nm, std::int32_t rated_torque_mNm) noexcept;
 
 }  // namespace heave::rig

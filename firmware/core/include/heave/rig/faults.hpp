@@ -31,6 +31,8 @@ enum class FaultCode : std::int32_t {
   CenteringTimeout = 18,      // centering did not finish within centering.timeout_s
   TareNotAtRest = 19,         // z moved during the load-cell tare
   DeviceNotOperational = 20,  // a device's heartbeat reports a state other than operational
+  DeviceConfig = 21,          // boot: an SDO abort or timeout, or an identity/resolution/mode mismatch
+  DriveLeftOperation = 22,    // the drive left Operation enabled on its own while enabled
 };
 
 enum class FaultAction : std::uint8_t {
@@ -44,6 +46,11 @@ struct FaultRecord {
   double limit = 0.0;  // the bound it broke
   std::int64_t tick = 0;
   std::int32_t detail = 0;  // e.g. node id or device error code
+  // DeviceConfig: the object of the failed transfer and the SDO abort code (0: a value mismatch,
+  // then value = read, limit = expected).
+  std::uint16_t object_index = 0;
+  std::uint8_t object_subindex = 0;
+  std::uint32_t abort_code = 0;
 };
 
 struct FaultInfo {
@@ -57,6 +64,6 @@ const FaultInfo& fault_info(FaultCode code) noexcept;
 std::string_view fault_action_name(FaultAction action) noexcept;
 // "TRAVEL_LIMIT: |z| = 0.0512 m beyond limit 0.048 m (tick 1234); action: drive disabled"
 std::string format_fault(const FaultRecord& f);
-inline constexpr int kNumFaultCodes = 21;
+inline constexpr int kNumFaultCodes = 23;
 
 }  // namespace heave::rig

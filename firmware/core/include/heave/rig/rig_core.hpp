@@ -82,7 +82,8 @@ class RigCore {
   // --- RT side: control thread only; noexcept, no allocation, lock or throw ---
   void on_frame(const can_frame& f, std::int64_t rx_time_us) noexcept;
   void tick(std::int64_t now_us, FrameOutbox& out) noexcept;
-  bool all_answered() const noexcept;  // every device answered the last SYNC sent
+  bool all_answered() const noexcept;  // every device answered the last SYNC sent (booting: no SDO awaited)
+  bool booted() const noexcept;        // every device configured and started (docs/can.md, "Boot sequence")
   // Bring the rig to a safe stop from the RT side (SIGINT/SIGTERM): RUNNING -> STOPPING, else hold
   // or disable. The loop keeps ticking until safe_to_exit().
   void request_shutdown() noexcept;

@@ -21,6 +21,7 @@ struct SafetyContext {
   bool running = false;           // RUNNING: host watchdog applies
   std::int64_t last_host_us = 0;  // last policy or command from the host
   bool contact = true;            // every device has answered once: lost samples and heartbeats count
+  bool drive_resetting = false;   // a fault reset of the drive is under way: its fault bit is expected
 };
 
 class Safety {
@@ -38,7 +39,7 @@ class Safety {
   std::int64_t saturated_ticks() const noexcept { return saturated_ticks_; }
 
  private:
-  FaultRecord sensors(const Sample& s, std::int64_t tick) noexcept;
+  FaultRecord sensors(const Sample& s, const Drivers& drv, std::int64_t tick) noexcept;
   FaultRecord bus(BusEvents& ev, const Drivers& drv, const SafetyContext& ctx) noexcept;
 
   SafetyConfig cfg_;
@@ -48,6 +49,7 @@ class Safety {
   std::int64_t lost_total_ = 0;
   std::int64_t saturated_ticks_ = 0;
   bool contact_ = true;
+  bool drive_resetting_ = false;
   std::array<bool, kNumDevices> prev_fresh_{};
 };
 
