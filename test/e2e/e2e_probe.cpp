@@ -417,9 +417,11 @@ int check_run(const CheckOptions& o) {
     const std::size_t n = rewards.size(), w = o.window;
     const double first = mean(rewards, 0, w), last = mean(rewards, n - w, n);
     const double se = std::hypot(standard_error(rewards, 0, w), standard_error(rewards, n - w, n));
+    // Printed, not judged (as --window says): the trial rewards carry the exploration and the plant's
+    // noise, and the learnt mean wanders (docs/sim.md §4.4), so a first-against-last window is a coin
+    // toss; the learning criterion is the mean's noise-free gain below (--min-gain).
     std::printf("trial reward: first %zu %.4f, last %zu %.4f (%+.1f %%, %.1f standard errors)\n", w, first, w, last,
                 100.0 * (last - first) / first, (last - first) / se);
-    if (!(last > first)) throw Failure("the last trials rewarded less than the first");
   }
   check_noise_free_gain(o, trial_rows);
   return 0;
