@@ -17,9 +17,10 @@ prefix=${HEAVE_BUILD_PREFIX:-build/}
 # ASan: the labels of the asan test preset (everything but deploy/cross/e2e-only shell tests).
 # Not the `learning` label: those are learning outcomes, minutes of the same session, learner and
 # simulated-rig code that the integration tests run under ASan in seconds (SessionLongRun runs
-# 50,000 flaps of it), so they would add time, not code.
+# 50,000 flaps of it), so they would add time, not code. Nor `fit`: a whole Ceres fit of a logged
+# run (sysid.cli) takes minutes under ASan; the fit's model and cost run under it in sysid_model_test.
 asan_labels='unit|integration|physics|cli'
-asan_skip_labels='learning'
+asan_skip_labels='learning|fit'
 # The TSan subset: the LCM thread (LcmLink), the 1 kHz loop with its device thread, the lock-free
 # queues and triple buffer between them, the candump recorder (its ring and writer thread), and
 # heave-rig + heave-sim as processes (built with TSan).

@@ -18,4 +18,4 @@ add_executable(prior_benchmark prior_benchmark.cpp)
 target_link_libraries(prior_benchmark PRIVATE heave_bench heave_sysid heave_warnings)
 add_test(NAME bench.prior_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prior_cli_test.sh $<TARGET_FILE:heave>
                                       ${PROJECT_SOURCE_DIR}/sim/plants/rigid.toml ${CMAKE_CURRENT_BINARY_DIR}/prior_cli)
-set_tests_properties(bench.prior_cli PROPERTIES LABELS cli TIMEOUT 60)
+set_tests_properties(bench.prior_cli PROPERTIES LABELS "cli;learning" TIMEOUT 60)  # learning: heave demo runs

@@ -6,5 +6,5 @@ heave_add_test(NAME sysid_recovery_test SOURCES recovery_test.cpp LIBS heave_sys
 heave_add_test(NAME sysid_model_test SOURCES model_test.cpp LIBS heave_sysid LABELS unit)
 add_test(NAME sysid.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sysid_cli_test.sh $<TARGET_FILE:heave>
                                 ${PROJECT_SOURCE_DIR}/sim/plants/rigid.toml ${CMAKE_CURRENT_BINARY_DIR}/cli)
-set_tests_properties(sysid.cli PROPERTIES LABELS cli TIMEOUT 120)
+set_tests_properties(sysid.cli PROPERTIES LABELS "cli;fit" TIMEOUT 120)  # fit: a whole Ceres fit, not under ASan
 heave_add_test(NAME sysid_log_data_test SOURCES log_data_test.cpp LIBS heave_sysid LABELS unit)
