@@ -133,6 +133,10 @@ int run(const Args& a) {
     std::cerr << "heave-rig: candump: " << candump->recorded() << " frames written to " << candump->path() << ", "
               << candump->dropped() << " dropped" << (candump->write_failed() ? " (WRITE FAILED)" : "") << "\n";
   }
+  if (core.dropped_raw() > 0 || core.dropped_trials() > 0)
+    std::cerr << "heave-rig: " << core.dropped_raw() << " raw samples and " << core.dropped_trials()
+              << " trials dropped: their queues to the LCM thread were full (with --raw, a lockstep clock can "
+                 "outrun it; the lab's realtime clock does not)\n";
   std::cerr << "heave-rig: stopped after " << core.ticks() << " ticks, drive "
             << (core.drive_disabled() ? "disabled" : "ENABLED") << (safe ? "" : " (safe stop timed out)") << "\n";
   // One exit-code table for all three programs (heave/common/exit_code.hpp).

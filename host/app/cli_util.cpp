@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
@@ -9,6 +10,9 @@
 
 namespace heave::cli {
 namespace {
+
+std::atomic<bool> g_stop_signalled{false};
+extern "C" void on_stop_signal(int /*sig*/) { g_stop_signalled.store(true); }
 
 constexpr std::size_t kMaxSuggestionDistance = 3;  // "--total-varience" -> "--total-variance" is 1
 
@@ -130,6 +134,12 @@ std::vector<double> parse_list(const std::string& text, const std::string& flag)
   }
   if (out.empty()) throw UsageError(flag + ": empty list (expected comma-separated numbers)");
   return out;
+}
+
+const std::atomic<bool>& stop_on_signals() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  return g_stop_signalled;
 }
 
 }  // namespace heave::cli

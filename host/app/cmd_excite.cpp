@@ -2,12 +2,9 @@
 // LCM against a rig (--lcm-url) or against the in-process simulated rig (--plant / --wing).
 // Flags, then heave/sysid's excite_config / excite_in_process, or heave learn's LCM driver.
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 
-#include "heave/common/lcm_subscribe.hpp"
-#include "heave/raw_batch_t.hpp"
 #include "heave/session/lcm_session.hpp"
 #include "heave/session/run_directory.hpp"
 #include "heave/sim/plant_file.hpp"
@@ -24,15 +21,6 @@ struct ExciteCliOptions {
   double noise = 1.0;
 };
 
-// The spin-down after the session stopped the rig: HEAVE_RAW straight into the run's log (the
-// session's filter would keep these ticks too: they are outside RUNNING, docs/design.md §6.3).
-struct SpinDownLogger {
-  session::RunDirectory* dir;
-  void on_raw(const lcm::ReceiveBuffer* /*rbuf*/, const std::string& /*channel*/, const heave::raw_batch_t* m) {
-    dir->log_raw(*m);
-  }
-};
-
 void excite_over_lcm(const ExciteCliOptions& o, int& exit_code) {
   session::LearnConfig cfg = sysid::excite_config(o.excite, sim::Wing::Rigid);
   cfg.link.lcm_url = o.lcm_url;
@@ -46,19 +34,25 @@ void excite_over_lcm(const ExciteCliOptions& o, int& exit_code) {
   std::printf("heave excite: %d flaps of varied waveforms, then %.0f s at rest; run %s, LCM %s\n", o.excite.flaps,
               o.excite.spin_down_s, o.out.c_str(), o.lcm_url.c_str());
   std::fflush(stdout);
-  const std::atomic<bool> never{false};
-  const auto result = session::run_over_lcm(
+  const std::atomic<bool>& interrupted = stop_on_signals();
+  // The spin-down: the session's LCM keeps receiving after the last flap, for the rig's
+  // --spin-down seconds, so its HEAVE_RAW continues the flaps' stretch of ticks without a gap.
+  auto result = session::run_over_lcm(
       o.lcm_url, cfg.link,
-      [&](session::RigPort& port) { return std::make_unique<session::Session>(cfg, dir.get(), port, nullptr); }, never);
-  if (result.ok) {
-    lcm::LCM lcm(o.lcm_url);
-    SpinDownLogger logger{dir.get()};
-    heave::lcm_subscribe<&SpinDownLogger::on_raw>(lcm, "HEAVE_RAW", &logger);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.excite.spin_down_s);
-    while (std::chrono::steady_clock::now() < end) lcm.handleTimeout(100);
-    dir->mark_finished({result.outcome, dir->checkpoint_flaps()});
+      [&](session::RigPort& port) { return std::make_unique<session::Session>(cfg, dir.get(), port, nullptr); },
+      interrupted, o.excite.spin_down_s);
+  if (result.ok && result.raw_batches == 0) {  // nothing to fit: say why rather than finish
+    result.ok = false;
+    result.outcome = "the rig sent no raw samples (HEAVE_RAW) during the excitation: start heave-rig with --raw";
   }
+  // Interrupted: the rig was stopped and the log holds every flap before; it fits as it is.
+  if (result.ok && !interrupted.load()) dir->mark_finished({result.outcome, dir->checkpoint_flaps()});
   std::printf("heave excite: %s: %s\n", result.ok ? "finished" : "FAILED", result.outcome.c_str());
+  if (result.raw_lost > 0)
+    std::printf(
+        "heave excite: %lld raw samples never arrived (gaps in HEAVE_RAW; heave sysid fits the stretches "
+        "between them)\n",
+        static_cast<long long>(result.raw_lost));
   exit_code = result.ok ? heave::exit_code::kSuccess : heave::exit_code::kFailure;
 }
 

@@ -1,7 +1,6 @@
 // heave learn: an online learning run against a rig (or heave-sim + heave-rig) over LCM.
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,9 +18,6 @@
 
 namespace heave::cli {
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int /*sig*/) { g_interrupted.store(true); }
 
 struct LearnOptions {
   std::string config_path;
@@ -143,8 +139,7 @@ void run_learn(const LearnOptions& o, int& exit_code) {
     }
     std::printf("heave learn: monitor on %s\n", monitor->url().c_str());
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  const std::atomic<bool>& interrupted = stop_on_signals();
   // A run that never sent a policy has no checkpoint: its resume is a fresh start (docs/design.md §6.3).
   const bool resuming = !o.resume_dir.empty() && dir->read_checkpoint().has_value();
   std::printf("heave learn: run %s, LCM %s%s\n", dir->path().c_str(), url.c_str(), resuming ? " (resume)" : "");
@@ -155,13 +150,16 @@ void run_learn(const LearnOptions& o, int& exit_code) {
         return resuming ? Session::resume(*dir, port, &printer)
                         : std::make_unique<Session>(cfg, dir.get(), port, &printer);
       },
-      g_interrupted);
+      interrupted);
   printer.finish();
   std::printf("heave learn: %s: %s\n", result.ok ? "finished" : "FAILED", result.outcome.c_str());
   if (result.malformed_messages > 0)
     std::printf("heave learn: %ld malformed messages ignored\n", result.malformed_messages);
+  if (result.raw_lost > 0)
+    std::printf("heave learn: %lld raw samples never arrived (gaps in HEAVE_RAW's tick counter)\n",
+                static_cast<long long>(result.raw_lost));
   // Ended by its budget or convergence: a later --resume says so instead of moving the rig.
-  if (result.ok && !g_interrupted.load()) dir->mark_finished({result.outcome, dir->checkpoint_flaps()});
+  if (result.ok && !interrupted.load()) dir->mark_finished({result.outcome, dir->checkpoint_flaps()});
   // The README's table: a start policy the rig refuses is exit 3, as in heave waveform / simulate.
   const bool rejected = result.outcome.rfind("the rig rejected the start policy", 0) == 0;
   exit_code = result.ok  ? heave::exit_code::kSuccess

@@ -4,6 +4,7 @@
 // failure (exit 1); it sets `exit_code` for other outcomes. The codes: heave/common/exit_code.hpp.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -35,6 +36,10 @@ CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t& seed, const std::stri
 // "--x is required" for a misspelt --x): the word in argv that is no command or flag of the
 // (sub)command it was given to, and the nearest that is. Empty when every word is known.
 std::optional<std::string> explain_unknown_word(const CLI::App& app, int argc, const char* const* argv);
+
+// SIGINT and SIGTERM from now on set the returned flag instead of ending the process: the LCM
+// commands (learn, excite) poll it, stop the rig and flush the run (docs/faults.md).
+const std::atomic<bool>& stop_on_signals();
 
 // Parses "a,b,c" into doubles; throws UsageError naming the flag on anything that is not a number.
 std::vector<double> parse_list(const std::string& text, const std::string& flag);

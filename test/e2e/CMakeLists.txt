@@ -14,7 +14,7 @@ if(TARGET heave-sim AND TARGET heave-rig AND TARGET heave)
   target_link_libraries(heave_e2e_probe PRIVATE heave_common heave_lcmtypes heave_sim tomlplusplus::tomlplusplus
                         CLI11::CLI11 heave_warnings)
   # The link cases (interrupt, forged sender, full disk) are in three_process_link_cases.sh.
-  foreach(case learn resume kill_sim bad_policy interrupt forged_unsigned forged_signed disk_full)
+  foreach(case learn resume kill_sim bad_policy interrupt forged_unsigned forged_signed disk_full excite)
     add_test(NAME e2e_three_process_${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/three_process_test.sh ${case}
                      $<TARGET_FILE:heave-sim> $<TARGET_FILE:heave-rig> $<TARGET_FILE:heave>

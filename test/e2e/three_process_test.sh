@@ -18,12 +18,15 @@
 #   forged_signed    the same forgery against a signed rig: refused, the run carries on to its budget
 #   disk_full   the run directory's file system fills mid-run: heave learn stops the rig at once (not
 #               its host watchdog), exits 1 naming the write; the log resumes to the budget
+#   excite      heave excite --lcm-url: against a rig without --raw it fails naming the flag; with it,
+#               the flaps and the spin-down after them are one stretch of raw ticks in the log, as
+#               long as asked for in the rig's time, and heave sysid fits it
 # Every case but bad_policy and forged_unsigned runs signed: heave keygen makes the key for both sides.
 # Exit 0 pass, 1 fail, 77 skip (no network namespace here).
 set -euo pipefail
 
 if [[ $# -ne 7 ]]; then
-  echo "usage: $0 learn|resume|kill_sim|bad_policy|interrupt|forged_unsigned|forged_signed|disk_full HEAVE_SIM HEAVE_RIG HEAVE WORK_DIR PROBE SOURCE_DIR" >&2
+  echo "usage: $0 learn|resume|kill_sim|bad_policy|interrupt|forged_unsigned|forged_signed|disk_full|excite HEAVE_SIM HEAVE_RIG HEAVE WORK_DIR PROBE SOURCE_DIR" >&2
   exit 2
 fi
 CASE=$1 SIM=$2 RIG=$3 HEAVE=$4 WORK=$5 PROBE=$6 SRC=$7
@@ -238,6 +241,43 @@ case_kill_sim() {
   shutdown_rig_and_sim
 }
 
+case_excite() {
+  rig_config 5.0
+  start_sim
+  start_rig
+  local flaps=10 priming=10 spin_down=6
+  # A rig that publishes no HEAVE_RAW: nothing to fit, and heave excite says so (exit 1).
+  "$HEAVE" excite --lcm-url "$URL" --out run_no_raw --flaps 5 --spin-down 1 --key-file "$KEY" > excite_no_raw.log 2>&1 &
+  PIDS[excite]=$!
+  wait_exit excite 120
+  ((EXIT_CODE == 1)) || fail "heave excite against a rig without --raw exited $EXIT_CODE (expected 1)"
+  grep -q "FAILED: .*no raw samples.*--raw" excite_no_raw.log || fail "heave excite did not name --raw: $(tail -n 1 excite_no_raw.log)"
+  kill -TERM "${PIDS[rig]}"
+  wait_exit rig 30
+  # Real time, as in the lab: a lockstep rig outruns its HEAVE_RAW stream and the log has gaps.
+  start_rig --clock realtime --raw
+  "$HEAVE" excite --lcm-url "$URL" --out run --flaps $flaps --spin-down $spin_down --key-file "$KEY" \
+    > excite.log 2>&1 &
+  PIDS[excite]=$!
+  wait_exit excite 180
+  ((EXIT_CODE == 0)) || fail "heave excite exited $EXIT_CODE"
+  grep -q "heave excite: finished" excite.log || fail "heave excite did not finish: $(tail -n 2 excite.log)"
+  ! grep -q "after the run were logged" excite.log || fail "the spin-down was cut short: $(tail -n 1 excite.log)"
+  "$HEAVE" sysid run --plant "$ROOT/sim/plants/rigid.toml" --out fitted.toml --no-plot > sysid.log 2>&1 ||
+    fail "heave sysid of the excitation exited $?"
+  # "heave sysid: N segment(s), S s of raw samples, F flaps; ...": one stretch, the flaps and the rest.
+  local line segments seconds
+  line=$(grep -m1 "segment(s)" sysid.log) || fail "heave sysid did not say what it read"
+  segments=$(sed -E 's/.*: ([0-9]+) segment.*/\1/' <<< "$line")
+  seconds=$(sed -E 's/.*, ([0-9.]+) s of raw.*/\1/' <<< "$line")
+  note "$line"
+  ((segments == 1)) || fail "the excitation's raw samples are $segments stretches, expected 1 (a gap at the spin-down?)"
+  awk -v s="$seconds" -v min=$((flaps + priming + spin_down - 1)) 'BEGIN { exit !(s >= min) }' ||
+    fail "$seconds s of raw samples, expected >= $((flaps + priming + spin_down - 1)) (the flaps and the spin-down)"
+  [[ -s fitted.toml ]] || fail "heave sysid wrote no fitted plant"
+  shutdown_rig_and_sim
+}
+
 case_bad_policy() {
   rig_config 5.0
   start_sim
@@ -259,7 +299,8 @@ case $CASE in
   forged_unsigned) case_forged_unsigned ;;
   forged_signed) case_forged_signed ;;
   disk_full) case_disk_full ;;
+  excite) case_excite ;;
   *) echo "unknown case '$CASE' (expected learn, resume, kill_sim, bad_policy, interrupt, forged_unsigned," \
-          "forged_signed or disk_full)" >&2; exit 2 ;;
+          "forged_signed, disk_full or excite)" >&2; exit 2 ;;
 esac
 note "PASS"

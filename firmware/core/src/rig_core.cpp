@@ -143,7 +143,7 @@ void RigCore::Impl::end_period(std::int64_t now_us) noexcept {
   heave::trial_t t = reward.finish();
   t.utime = now_us;
   t.trial_index = trial_index++;
-  if (!trial_q.push(t)) ++dropped_trials;
+  if (!trial_q.push(t)) dropped_trials.fetch_add(1, std::memory_order_relaxed);
   reward.stop();
 }
 
@@ -387,7 +387,7 @@ void RigCore::Impl::publish(const Sample& s, const ControlOutput& u, std::int64_
     r.xdot_mps = s.xdot_mps;
     r.force_N = s.force_N;
     r.torque_Nm = u.torque_Nm;
-    if (!raw_q.push(r)) ++dropped_raw;
+    if (!raw_q.push(r)) dropped_raw.fetch_add(1, std::memory_order_relaxed);
   }
   if (tick_count % status_every != 1 % status_every) return;
   StatusData d;
@@ -440,6 +440,8 @@ bool RigCore::wants_next_policy() const noexcept {
 }
 std::int8_t RigCore::state() const noexcept { return impl_->state_now.load(std::memory_order_acquire); }
 std::int64_t RigCore::ticks() const noexcept { return impl_->ticks_now.load(std::memory_order_acquire); }
+std::int64_t RigCore::dropped_raw() const noexcept { return impl_->dropped_raw.load(std::memory_order_relaxed); }
+std::int64_t RigCore::dropped_trials() const noexcept { return impl_->dropped_trials.load(std::memory_order_relaxed); }
 std::size_t RigCore::trials_waiting() const noexcept { return impl_->trial_q.size_approx(); }
 std::size_t RigCore::raw_waiting() const noexcept { return impl_->raw_q.size_approx(); }
 std::size_t RigCore::raw_capacity() noexcept { return decltype(Impl::raw_q)::capacity(); }

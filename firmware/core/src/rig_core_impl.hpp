@@ -105,9 +105,10 @@ struct RigCore::Impl {
   std::int64_t status_every = 50;
   const char* refusal = nullptr;
   std::int64_t refusal_event = -1;
-  std::int64_t dropped_trials = 0, dropped_raw = 0;
 
   // Shared with other threads
+  // Written by the tick only (relaxed: lock-free counters), read by anyone.
+  std::atomic<std::int64_t> dropped_trials{0}, dropped_raw{0};
   std::atomic<bool> estop_request{false};
   std::atomic<bool> shutdown_request{false};
   std::atomic<bool> drive_off{true};

@@ -20,9 +20,11 @@ namespace {
 
 using heave::clock::mono_s;
 
-constexpr int kReceiveWait_ms = 20;       // one pass of the loop: LCM's wait, then the session's poll
-constexpr double kStopResend_s = 1.0;     // after a write failure: STOP again until the rig confirms
-constexpr double kStopRampMargin_s = 15;  // the rig's stop: the period under way, the ramp, settling
+constexpr int kReceiveWait_ms = 20;    // one pass of the loop: LCM's wait, then the session's poll
+constexpr double kStopResend_s = 1.0;  // after a write failure: STOP again until the rig confirms
+constexpr double kStopRampMargin_s = 15;
+constexpr double kLingerWallMargin_s = 10;  // a lingering receive's wait past its rig time [s]  // the rig's stop: the
+                                            // period under way, the ramp, settling
 
 // LCM's handlers call the session. An exception must not cross LCM's C code, so it is kept and
 // rethrown by the loop; after a failed write the handlers only keep the rig's state.
@@ -45,14 +47,20 @@ class Handlers {
   }
   void on_raw(const lcm::ReceiveBuffer* rb, const std::string& /*channel*/) {
     if (!decoded(raw_, rb) || detached_ || error_) return;  // raw_: its vector's capacity is reused
+    if (raw_.n > 0 && !raw_.samples.empty()) last_raw_utime_ = raw_.samples.back().utime;
+    ++raw_batches_;
     guarded([&] { s_.on_raw(raw_); });
   }
+  std::int64_t last_raw_utime() const { return last_raw_utime_; }  // rig time; 0 before the first
+  long raw_batches() const { return raw_batches_; }
   std::exception_ptr take_error() { return std::exchange(error_, nullptr); }
   const std::optional<std::string>& alarm() const { return alarm_; }
   void detach() { detached_ = true; }
   int rig_state() const { return rig_state_; }
 
  private:
+  std::int64_t last_raw_utime_ = 0;
+  long raw_batches_ = 0;
   template <typename F>
   void guarded(F&& f) {
     try {
@@ -122,11 +130,31 @@ std::string stop_after_write_failure(lcm::LCM& lcm, const std::string& url, RigP
          "heave learn --resume RUN_DIR";
 }
 
+// After a Done session: receive until the rig's raw samples have advanced `linger_s` past where they
+// were, or the wall clock has waited that long plus a margin (a rig that stopped sending raw);
+// an interrupt ends it early. The session logs what arrives; returns a note for the outcome.
+std::string linger(lcm::LCM& lcm, const std::string& url, Handlers& h, double linger_s,
+                   const std::atomic<bool>& interrupted) {
+  const std::int64_t from_us = h.last_raw_utime();
+  const double t0 = mono_s();
+  double heard_s = 0.0;
+  while (mono_s() - t0 < linger_s + kLingerWallMargin_s && !interrupted.load()) {
+    receive(lcm, url);
+    if (std::exception_ptr e = h.take_error()) std::rethrow_exception(e);
+    if (from_us > 0) heard_s = 1e-6 * static_cast<double>(h.last_raw_utime() - from_us);
+    if (heard_s >= linger_s) return "";
+  }
+  char note[160];
+  std::snprintf(note, sizeof note, "; raw samples of %.1f s of the %.1f s after the run were logged%s", heard_s,
+                linger_s, interrupted.load() ? " (interrupted)" : " (the rig's raw stream stopped)");
+  return note;
+}
+
 }  // namespace
 
 LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
                           const std::function<std::unique_ptr<Session>(RigPort&)>& make_session,
-                          const std::atomic<bool>& interrupted) {
+                          const std::atomic<bool>& interrupted, double linger_s) {
   lcm::LCM lcm(url);
   if (!lcm.good())
     throw heave::Error("cannot open LCM at '" + url +
@@ -142,6 +170,7 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
   heave::lcm_subscribe<&Handlers::on_status>(lcm, link.status_channel, &h);
   heave::lcm_subscribe<&Handlers::on_raw>(lcm, link.raw_channel, &h);  // logged per config.log
   bool stop_noted = false, alarm_noted = false;
+  std::string linger_note;
   try {
     session->start(mono_s());
     while (!session->finished()) {
@@ -158,12 +187,16 @@ LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
       if (std::exception_ptr e = h.take_error()) std::rethrow_exception(e);
       session->poll(mono_s());
     }
+    if (linger_s > 0.0 && session->phase() == Session::Phase::Done && !h.alarm())
+      linger_note = linger(lcm, url, h, linger_s, interrupted);
   } catch (const RunDirError& e) {
     result.outcome = stop_after_write_failure(lcm, url, port, h, *session, e.what());
     return result;
   }
+  result.raw_batches = h.raw_batches();
+  result.raw_lost = session->raw_samples_lost();
   result.ok = session->phase() == Session::Phase::Done && !h.alarm();
-  result.outcome = h.alarm() ? *h.alarm() : session->outcome();
+  result.outcome = (h.alarm() ? *h.alarm() : session->outcome()) + linger_note;
   if (result.ok && result.interrupted)
     result.outcome += ": the rig was stopped and the run saved (heave learn --resume RUN_DIR continues it)";
   return result;

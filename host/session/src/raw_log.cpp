@@ -118,6 +118,15 @@ void Session::on_raw(const heave::raw_batch_t& msg) {
   raw_kept_.samples.clear();
   const std::size_t count = std::min(msg.samples.size(), static_cast<std::size_t>(std::max<int>(msg.n, 0)));
   for (std::size_t i = 0; i < count; ++i) {
+    const std::int64_t tick = msg.samples[i].tick;
+    if (raw_last_tick_ >= 0 && tick > raw_last_tick_ + 1) {
+      if (raw_lost_ == 0)
+        note("raw samples lost in transit: ticks " + std::to_string(raw_last_tick_ + 1) + " to " +
+             std::to_string(tick - 1) + " never arrived (later gaps are counted, not noted)");
+      raw_lost_ += tick - raw_last_tick_ - 1;
+    }
+    // A rig that restarted counts from 0 again: a new count, no loss.
+    if (tick > raw_last_tick_ || tick + 1 < raw_last_tick_) raw_last_tick_ = tick;
     if (raw_filter_.keep(msg.samples[i]))
       raw_kept_.samples.push_back(msg.samples[i]);
     else

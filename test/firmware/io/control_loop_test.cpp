@@ -186,6 +186,24 @@ TEST(ControlLoop, WakesTheLinkOnceWhenTheRawQueueReachesAQuarter) {
   EXPECT_EQ(core.trials_waiting(), 0u) << "at rest (READY) no trial is produced";
 }
 
+// Nobody drains the raw queue: the tick never blocks on it, and what it cannot queue is counted
+// (heave-rig prints it at exit), not silently lost.
+TEST(ControlLoop, ARawQueueNobodyDrainsCountsWhatTheTickDropped) {
+  const std::string uri = unique_bus("rawfull");
+  RigCore core{RigConfig{}};  // raw_samples on: one sample queued per tick
+  auto bus = heave::can::open_bus(uri);
+  EchoDevices devices(uri);
+  ControlLoop loop(core, *bus, lockstep_options());
+  const auto capacity = static_cast<std::int64_t>(RigCore::raw_capacity());
+  for (std::int64_t i = 0; i < capacity; ++i) loop.step();
+  EXPECT_EQ(core.dropped_raw(), 0) << "the queue holds exactly its capacity";
+  const std::int64_t queued = static_cast<std::int64_t>(core.raw_waiting());
+  for (int i = 0; i < 250; ++i) loop.step();
+  EXPECT_EQ(static_cast<std::int64_t>(core.raw_waiting()), queued) << "a full queue stays full";
+  EXPECT_EQ(core.dropped_raw(), core.ticks() - queued) << "every tick's sample is queued or counted";
+  EXPECT_EQ(core.dropped_trials(), 0) << "at rest (READY) no trial is produced";
+}
+
 TEST(ControlLoop, LockstepTimeoutCountsLostSamplesAndFaults) {
   const std::string uri = unique_bus("silent");
   RigConfig cfg;

@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -195,6 +198,38 @@ TEST(RawLog, TheSessionLogsOnlyKeptSamplesOneEventPerRunOfABatchAndTheLogReadsBa
   for (std::size_t i = 0; i < back.size(); ++i) EXPECT_EQ(back[i].tick, kept[i]) << i;
   for (const auto& e : RunDirectory::read_log(d / RunDirectory::kLogFile))
     EXPECT_NE(e.channel, c.link.raw_channel) << "read_log still skips the raw samples";
+  fs::remove_all(d);
+}
+
+// Batches lost on the way (a UDP receive buffer that overflowed) are counted from the gaps in the
+// tick counter and the first gap is noted in session.log; a rig that restarts at tick 0 is no loss.
+TEST(RawLog, ATickGapIsCountedAndNotedOnceARigRestartIsNot) {
+  Stream st;
+  st.periods(4);
+  std::vector<heave::raw_batch_t> sent = batches_of(st);
+  ASSERT_GE(sent.size(), 20u);
+  std::vector<heave::raw_batch_t> arrived;
+  for (std::size_t i = 0; i < sent.size(); ++i)
+    if (i != 3 && i != 4 && i != 11) arrived.push_back(sent[i]);   // three batches lost
+  const std::vector<heave::raw_batch_t> restart = batches_of(st);  // ticks from 0 again
+  arrived.insert(arrived.end(), restart.begin(), restart.begin() + 2);
+  const fs::path d = fresh_dir("heave_raw_log_gaps");
+  LearnConfig c;
+  std::int64_t lost = 0;
+  {
+    auto dir = RunDirectory::create(d, c);
+    testing::FakeRig rig;
+    Session s(c, dir.get(), rig);
+    for (const auto& b : arrived) s.on_raw(b);
+    lost = s.raw_samples_lost();
+  }
+  EXPECT_EQ(lost, 3 * kRigBatch);
+  std::ifstream notes(d / RunDirectory::kNotesFile);
+  const std::string text((std::istreambuf_iterator<char>(notes)), std::istreambuf_iterator<char>());
+  const std::string first = "raw samples lost in transit: ticks " + std::to_string(3 * kRigBatch) + " to " +
+                            std::to_string(5 * kRigBatch - 1) + " never arrived";
+  EXPECT_NE(text.find(first), std::string::npos) << text;
+  EXPECT_EQ(text.find("lost in transit", text.find(first) + first.size()), std::string::npos) << "noted once: " << text;
   fs::remove_all(d);
 }
 

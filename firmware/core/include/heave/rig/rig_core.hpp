@@ -93,6 +93,9 @@ class RigCore {
   bool wants_next_policy() const noexcept;  // RUNNING, a boundary within ~a quarter period, none pending
   std::int8_t state() const noexcept;       // status_t::IDLE ... ESTOP
   std::int64_t ticks() const noexcept;
+  // Samples and trials the tick could not queue (the LCM thread fell behind): lost, not waiting.
+  std::int64_t dropped_raw() const noexcept;
+  std::int64_t dropped_trials() const noexcept;
   // What waits for the LCM thread: trials and raw samples not yet popped.
   std::size_t trials_waiting() const noexcept;
   std::size_t raw_waiting() const noexcept;

@@ -46,6 +46,8 @@ struct LcmRunResult {
   bool interrupted = false;  // ended by `interrupted` (SIGINT/SIGTERM): the rig was stopped, the run flushed
   std::string outcome;
   long malformed_messages = 0;  // HEAVE_TRIAL/HEAVE_STATUS that did not decode
+  long raw_batches = 0;         // HEAVE_RAW batches heard (a rig without --raw sends none)
+  std::int64_t raw_lost = 0;    // raw samples that never arrived (Session::raw_samples_lost)
 };
 
 // Opens LCM at `url` (throws heave::Error naming it when it cannot) and loads link.key_file when
@@ -54,9 +56,12 @@ struct LcmRunResult {
 // signal that interrupts LCM's wait is not an error). The run fails, after stopping the rig, when
 // the rig reports policies of this run that this host never sent (LinkWatch) or when the run
 // directory cannot be written (disk full: RunDirError; the log keeps every record written before).
-// `make_session` is called once LCM is up, with the port to publish on.
+// `make_session` is called once LCM is up, with the port to publish on. With `linger_s` > 0 a run
+// that ended Done keeps receiving for `linger_s` of the rig's time (its raw samples' clock, so a
+// lockstep rig's simulated time counts) after the session finished, the session still logging
+// HEAVE_RAW through its filter: `heave excite`'s spin-down, one stretch of ticks with the flaps.
 LcmRunResult run_over_lcm(const std::string& url, const LinkConfig& link,
                           const std::function<std::unique_ptr<Session>(RigPort&)>& make_session,
-                          const std::atomic<bool>& interrupted);
+                          const std::atomic<bool>& interrupted, double linger_s = 0.0);
 
 }  // namespace heave::session

@@ -99,6 +99,9 @@ class Session {
   // One HEAVE_RAW batch: each sample goes through the filter (config.log, raw_log.hpp), and each run
   // of consecutive kept samples is logged as one raw_batch_t event.
   void on_raw(const heave::raw_batch_t& msg);
+  // Raw samples that never arrived: the gaps in HEAVE_RAW's tick counter (a UDP receive buffer
+  // that overflowed, a lost datagram). The first gap is noted in session.log.
+  std::int64_t raw_samples_lost() const { return raw_lost_; }
   void poll(double now_s);                    // heartbeats and timeouts; call at least every heartbeat_s
   void request_stop(const std::string& why);  // Ctrl-C: finish cleanly
 
@@ -200,7 +203,8 @@ class Session {
   Progress progress_;
   std::deque<double> recent_rewards_;
   RawLogFilter raw_filter_;
-  heave::raw_batch_t raw_kept_;           // the kept run being gathered (its capacity is reused)
+  heave::raw_batch_t raw_kept_;  // the kept run being gathered (its capacity is reused)
+  std::int64_t raw_last_tick_ = -1, raw_lost_ = 0;
   std::optional<std::int64_t> log_mark_;  // events.lcmlog bytes at the restored checkpoint
   double best_reward_ = 0.0;
   double convergence_ref_ = 0.0;
