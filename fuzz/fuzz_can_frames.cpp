@@ -1,5 +1,5 @@
-// libFuzzer target: every CAN frame decoder of common/can_frames (SYNC, the four TPDOs, the drive
-// command, heartbeat, EMCY, SocketCAN error frames) on arbitrary frames.
+// libFuzzer target: every CAN frame decoder of common/can_frames (SYNC, heartbeat, EMCY, SocketCAN
+// error frames) on arbitrary frames; the devices' PDOs and SDOs are fuzz_canopen_decoders'.
 // Invariants: at most one decoder accepts a frame; an accepted data frame has exactly the
 // protocol's standard id and DLC and re-encodes to the very same bytes (nothing dropped or
 // invented); an error frame is accepted only with CAN_ERR_FLAG and never as data; decoders never
@@ -50,20 +50,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   int accepted = 0;
   accepted += check_round_trip<Sync>(f, kSyncId, 1);
-  accepted += check_round_trip<LinearEncoderPdo>(f, pdo_id(Node::LinearEncoder), 6);
-  accepted += check_round_trip<RotaryEncoderPdo>(f, pdo_id(Node::RotaryEncoder), 6);
-  accepted += check_round_trip<LoadCellPdo>(f, pdo_id(Node::LoadCell), 6);
-  accepted += check_round_trip<DrivePdo>(f, pdo_id(Node::Drive), 6);
-  {
-    DriveCommand c;
-    if (decode(f, c)) {
-      ++accepted;
-      HEAVE_FUZZ_CHECK(plain_data(f) && f.can_id == kDriveCommandId && f.can_dlc == 4);
-      HEAVE_FUZZ_CHECK(c.enable <= 1);  // "enable" is a flag: 2..255 would be a corrupted frame
-      HEAVE_FUZZ_CHECK(same(encode(c), f));
-      HEAVE_FUZZ_CHECK(std::isfinite(lsb_to_torque(c.torque_lsb)));
-    }
-  }
   {
     Heartbeat h;
     if (decode(f, h)) {
@@ -93,11 +79,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   HEAVE_FUZZ_CHECK(accepted <= 1);  // one frame, one meaning
-
-  // The torque conversion the drive command goes through, on any double.
-  const double tq = in.f64();
-  const std::int16_t lsb = torque_to_lsb(tq);
-  HEAVE_FUZZ_CHECK(lsb >= -32767);
-  if (!std::isfinite(tq)) HEAVE_FUZZ_CHECK(lsb == 0);
   return 0;
 }

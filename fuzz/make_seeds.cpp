@@ -83,13 +83,14 @@ command_t command(std::int8_t code, std::int64_t seq) {
 
 void can_seeds(const fs::path& d) {
   using namespace heave::can;
-  const can_frame frames[] = {encode(Sync{3}),
-                              encode(LinearEncoderPdo{73412, 3, 0}),
-                              encode(RotaryEncoderPdo{-1200, 3, 1}),
-                              encode(LoadCellPdo{151237, 3, 0}),
-                              encode(DrivePdo{-420, 3, 1, 0}),
-                              encode(DriveCommand{1400, 1, 3}),
-                              encode(Heartbeat{Node::Drive, Heartbeat::kOperational}),
+  // SYNC, heartbeat, EMCY, and a TPDO and an RPDO of the devices (CANopen's, decoded by heave::canopen:
+  // here, frames every decoder of this target must refuse).
+  can_frame tpdo{}, rpdo{};
+  tpdo.can_id = 0x181;
+  tpdo.can_dlc = 6;
+  rpdo.can_id = 0x204;
+  rpdo.can_dlc = 4;
+  const can_frame frames[] = {encode(Sync{3}), tpdo, rpdo, encode(Heartbeat{Node::Drive, Heartbeat::kOperational}),
                               encode(Emergency{Node::Drive, 0x2310, 1, {}})};
   int i = 0;
   for (const can_frame& f : frames) {

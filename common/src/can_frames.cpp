@@ -2,7 +2,6 @@
 
 #include <linux/can/error.h>
 
-#include <cmath>
 #include <cstring>
 
 namespace heave::can {
@@ -20,19 +19,7 @@ void put_u16(std::uint8_t* p, std::uint16_t v) noexcept {
   p[0] = std::uint8_t(v);
   p[1] = std::uint8_t(v >> 8);
 }
-void put_i32(std::uint8_t* p, std::int32_t s) noexcept {
-  const auto v = static_cast<std::uint32_t>(s);
-  p[0] = std::uint8_t(v);
-  p[1] = std::uint8_t(v >> 8);
-  p[2] = std::uint8_t(v >> 16);
-  p[3] = std::uint8_t(v >> 24);
-}
 std::uint16_t get_u16(const std::uint8_t* p) noexcept { return std::uint16_t(p[0] | (p[1] << 8)); }
-std::int32_t get_i32(const std::uint8_t* p) noexcept {
-  return static_cast<std::int32_t>(std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
-                                   (std::uint32_t(p[3]) << 24));
-}
-
 // A data frame with exactly this standard id and DLC (no RTR, no error, no extended id, and no
 // stray bits above the 11-bit id: fuzz_can_frames found 0x660184 passing as 0x184).
 bool is(const can_frame& f, canid_t id, std::uint8_t dlc) noexcept { return f.can_id == id && f.can_dlc == dlc; }
@@ -42,23 +29,6 @@ bool known_node(std::uint32_t n) noexcept {
          n == std::uint32_t(Node::LoadCell) || n == std::uint32_t(Node::Drive) || n == std::uint32_t(Node::Rig);
 }
 
-can_frame pdo6(Node node, std::int32_t value, std::uint8_t counter, std::uint8_t bits) noexcept {
-  can_frame f = make(pdo_id(node), 6);
-  put_i32(f.data, value);
-  f.data[4] = counter;
-  f.data[5] = bits;
-  return f;
-}
-
-template <class Pdo>
-bool unpdo6(const can_frame& f, Node node, Pdo& out, std::int32_t& value, std::uint8_t& bits) noexcept {
-  if (!is(f, pdo_id(node), 6)) return false;
-  value = get_i32(f.data);
-  out.counter = f.data[4];
-  bits = f.data[5];
-  return true;
-}
-
 }  // namespace
 
 can_frame encode(const Sync& m) noexcept {
@@ -66,29 +36,6 @@ can_frame encode(const Sync& m) noexcept {
   f.data[0] = m.counter;
   return f;
 }
-can_frame encode(const LinearEncoderPdo& m) noexcept {
-  return pdo6(Node::LinearEncoder, m.counts, m.counter, m.status);
-}
-can_frame encode(const RotaryEncoderPdo& m) noexcept { return pdo6(Node::RotaryEncoder, m.counts, m.counter, m.flags); }
-can_frame encode(const LoadCellPdo& m) noexcept { return pdo6(Node::LoadCell, m.raw, m.counter, m.flags); }
-
-can_frame encode(const DrivePdo& m) noexcept {
-  can_frame f = make(pdo_id(Node::Drive), 6);
-  put_u16(f.data, static_cast<std::uint16_t>(m.current_mA));
-  f.data[2] = m.counter;
-  f.data[3] = m.status;
-  put_u16(f.data + 4, m.fault_code);
-  return f;
-}
-
-can_frame encode(const DriveCommand& m) noexcept {
-  can_frame f = make(kDriveCommandId, 4);
-  put_u16(f.data, static_cast<std::uint16_t>(m.torque_lsb));
-  f.data[2] = m.enable;
-  f.data[3] = m.counter;
-  return f;
-}
-
 can_frame encode(const Heartbeat& m) noexcept {
   can_frame f = make(heartbeat_id(m.node), 1);
   f.data[0] = m.state;
@@ -108,33 +55,6 @@ bool decode(const can_frame& f, Sync& out) noexcept {
   out.counter = f.data[0];
   return true;
 }
-bool decode(const can_frame& f, LinearEncoderPdo& out) noexcept {
-  return unpdo6(f, Node::LinearEncoder, out, out.counts, out.status);
-}
-bool decode(const can_frame& f, RotaryEncoderPdo& out) noexcept {
-  return unpdo6(f, Node::RotaryEncoder, out, out.counts, out.flags);
-}
-bool decode(const can_frame& f, LoadCellPdo& out) noexcept {
-  return unpdo6(f, Node::LoadCell, out, out.raw, out.flags);
-}
-
-bool decode(const can_frame& f, DrivePdo& out) noexcept {
-  if (!is(f, pdo_id(Node::Drive), 6)) return false;
-  out.current_mA = static_cast<std::int16_t>(get_u16(f.data));
-  out.counter = f.data[2];
-  out.status = f.data[3];
-  out.fault_code = get_u16(f.data + 4);
-  return true;
-}
-
-bool decode(const can_frame& f, DriveCommand& out) noexcept {
-  if (!is(f, kDriveCommandId, 4)) return false;
-  out.torque_lsb = static_cast<std::int16_t>(get_u16(f.data));
-  out.enable = f.data[2];
-  out.counter = f.data[3];
-  return out.enable <= 1;
-}
-
 bool decode(const can_frame& f, Heartbeat& out) noexcept {
   const canid_t id = f.can_id & CAN_SFF_MASK;
   if (id < 0x700 || !known_node(id - 0x700) || !is(f, id, 1)) return false;
@@ -167,15 +87,5 @@ bool decode(const can_frame& f, ErrorFrame& out) noexcept {
   out.other = (cls & ~canid_t(CAN_ERR_BUSOFF | CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL)) != 0;
   return true;
 }
-
-std::int16_t torque_to_lsb(double torque_Nm) noexcept {
-  if (!std::isfinite(torque_Nm)) return 0;
-  const double lsb = std::round(torque_Nm / kTorqueLsbNm);
-  if (lsb > 32767.0) return 32767;
-  if (lsb < -32767.0) return -32767;
-  return static_cast<std::int16_t>(lsb);
-}
-
-double lsb_to_torque(std::int16_t lsb) noexcept { return double(lsb) * kTorqueLsbNm; }
 
 }  // namespace heave::can

@@ -112,13 +112,13 @@ TEST(UnixBus, HubRelaysAmongThreeClientsAndItself) {
   }
   EXPECT_FALSE(c1->receive(f)) << "no echo to the sender";
   // The hub's own sends (heave-sim's devices) reach every client.
-  ASSERT_TRUE(hub.send(encode(DriveCommand{-1234, 1, 9})));
+  ASSERT_TRUE(hub.send(encode(Emergency{Node::Drive, Emergency::kOverCurrent, 0x01, {1, 2, 3, 4, 5}})));
   for (Bus* r : {c1.get(), c2.get(), c3.get()}) {
     ASSERT_TRUE(receive_within(*r, f));
-    DriveCommand d;
-    ASSERT_TRUE(decode(f, d));
-    EXPECT_EQ(d.torque_lsb, -1234);
-    EXPECT_EQ(d.counter, 9);
+    Emergency e;
+    ASSERT_TRUE(decode(f, e));
+    EXPECT_EQ(e.error_code, Emergency::kOverCurrent);
+    EXPECT_EQ(e.detail[4], 5);
   }
 }
 
