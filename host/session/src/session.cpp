@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <span>
 
 #include "heave/common/clock.hpp"
@@ -20,6 +21,10 @@ constexpr double kClearWait_s = 2.0;  // CLEAR_FAULT not taken within this: try 
 using heave::command_t;
 using heave::status_t;
 using heave::trial_t;
+
+// With a model prior the step is capped so that the model predicts the mean's stationary loss at
+// most this share of its optimum's reward (docs/design.md §6.5, "Step").
+constexpr double kPriorStationaryLoss = 0.02;
 
 std::string fmt(const char* f, double a) {
   char buf[64];
@@ -73,6 +78,20 @@ const char* Session::phase_name(Phase p) {
   return "?";
 }
 
+double Session::prior_learning_rate_cap(const LearnConfig& c) {
+  if (!c.prior.solved) return std::numeric_limits<double>::infinity();
+  double h = 0.0;  // the stiffest knot's curvature, |(H e_i)|
+  for (double v : c.prior.curvature) h = std::max(h, std::abs(v));
+  const double b = std::abs(c.prior.model_reward), sigma2 = c.learner.sigma * c.learner.sigma;
+  if (!(h > 0.0) || !(b > 0.0) || !(sigma2 > 0.0)) return std::numeric_limits<double>::infinity();
+  // Along that knot the mean contracts by a = eta sigma^2 h (/ b with the relative step) a step, and
+  // a draw's curvature loss (1/2) h z^2 is noise in the step: the stationary loss is
+  // kappa a / (4 (2 - a)) of b, kappa = sigma^2 h / b. Solved for a at kPriorStationaryLoss:
+  const double kappa = sigma2 * h / b, tau = kPriorStationaryLoss;
+  const double a = 8.0 * tau / (kappa + 4.0 * tau);
+  return c.learner.relative_step ? a / kappa : a / (sigma2 * h);
+}
+
 heave::learning::WeightPerturbationConfig Session::learner_config(const LearnConfig& c) {
   // w0: the start shape with its peak knot at 1 (the knots' scale carries no meaning); the box
   // [-knot_bound, knot_bound] keeps the mean's norm bounded so the learning rate cannot drift away.
@@ -92,6 +111,7 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
   wc.lower = Eigen::VectorXd::Constant(w0.size(), -c.learner.knot_bound);
   wc.upper = Eigen::VectorXd::Constant(w0.size(), c.learner.knot_bound);
   if (c.prior.solved) {
+    wc.learning_rate = std::min(wc.learning_rate, prior_learning_rate_cap(c));
     // The model's gradient in the estimate's units, E[Σ⁻¹Δw] = η ∇r/|b| (relative step) or η ∇r
     // (weight_perturbation.hpp, "Model prior"), with the curvature's pull over offset_knots.
     const double unit = wc.learning_rate / (wc.relative_step ? c.prior.model_reward : 1.0);
@@ -227,6 +247,12 @@ void Session::start(double now_s) {
   last_status_s_ = now_s;
   last_flap_s_ = now_s;
   note("session start, run_id " + std::to_string(run_id_));
+  if (learner_->config().learning_rate < config_.learner.learning_rate)
+    note(fmt("prior: learning rate %.3g", learner_->config().learning_rate) +
+         fmt(" (from %.3g)", config_.learner.learning_rate) +
+         fmt(": the model's curvature caps it so that the mean settles at most %.0f %% below the model's optimum "
+             "(docs/design.md §6.5)",
+             100.0 * kPriorStationaryLoss));
   if (dir_)
     if (auto w = disk_space_warning(dir_->path(), config_, config_.stop.max_flaps - progress_.flaps)) note(*w);
   command(command_t::HEARTBEAT, now_s);

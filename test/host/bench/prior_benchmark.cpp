@@ -12,6 +12,8 @@
 // noise level 1, load_runs, fit from the shipped rigid.toml), one excitation and fit per seed, its
 // flaps counted in; the true plant itself (a perfect fit: a bound); and the shipped rigid.toml (no
 // fit at all). CURVES_STEM.dat/.gp/.png: the median curves (gnuplot).
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -49,7 +51,8 @@ sim::PlantConfig perturbed(std::uint64_t seed) {
 // heave excite (in-process, the true plant, noise level 1), then heave sysid from the shipped plant.
 sim::PlantConfig fitted_model(const sim::PlantConfig& truth, std::uint64_t seed, int flaps, long* excitation_flaps) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("heave_prior_benchmark_" + std::to_string(seed));
+  const fs::path dir =
+      fs::temp_directory_path() / ("heave_prior_benchmark_" + std::to_string(::getpid()) + "_" + std::to_string(seed));
   fs::remove_all(dir);
   sysid::ExciteOptions eo;
   eo.seed = seed;
@@ -115,21 +118,33 @@ struct Row {
   long offset = 0;
 };
 
-void report(const Row& row, long budget) {
-  std::vector<long> to95;
+// Flaps to `fraction` of the optimum per run, the offset added; -1 = never within the budget.
+std::vector<long> flaps_to(const Row& row, double fraction) {
+  std::vector<long> out;
   for (const Trace& t : row.runs) {
-    const long f = t.empty() ? -1 : bench::flaps_to_reach(t, 0.95);
-    to95.push_back(f < 0 ? -1 : f + row.offset);
+    const long f = t.empty() ? -1 : bench::flaps_to_reach(t, fraction);
+    out.push_back(f < 0 ? -1 : f + row.offset);
   }
+  return out;
+}
+
+void report(const Row& row, long budget) {
   budget += row.offset;
-  const long reached = std::count_if(to95.begin(), to95.end(), [](long x) { return x >= 0; });
+  const auto cell = [&](const std::vector<long>& v) {
+    const long reached = std::count_if(v.begin(), v.end(), [](long x) { return x >= 0; });
+    const double m = median(v, budget);
+    char c[48];
+    if (m > double(budget))
+      std::snprintf(c, sizeof c, "never (%ld/%zu)", reached, v.size());
+    else
+      std::snprintf(c, sizeof c, "%.0f (%ld/%zu)", m, reached, v.size());
+    return std::string(c);
+  };
+  const std::vector<long> to95 = flaps_to(row, 0.95);
   std::string runs;
   for (long x : to95) runs += (runs.empty() ? "" : " ") + (x < 0 ? std::string("-") : std::to_string(x));
-  const double m = median(to95, budget);
-  char med[32];
-  std::snprintf(med, sizeof med, "%g", m);
-  std::printf("| %s | %s | %ld/%zu | %s |\n", row.name.c_str(), m > double(budget) ? "never" : med, reached,
-              to95.size(), runs.c_str());
+  std::printf("| %s | %s | %s | %s |\n", row.name.c_str(), cell(flaps_to(row, 0.90)).c_str(), cell(to95).c_str(),
+              runs.c_str());
 }
 
 // The median fraction over seeds at each recorded flap, one gnuplot data block per row, and a PNG.
@@ -208,7 +223,9 @@ int main(int argc, char** argv) {
   const double optimum = bench::noise_free_optimum(bench::TaskKind::Rigid);
   std::printf("plant seed %llu: optimum %.4f (bench::best_noise_free)\n", static_cast<unsigned long long>(plant_seed),
               optimum);
-  std::printf("\n| algorithm | median flaps to 95 %% | reached | runs |\n|---|---|---|---|\n");
+  std::printf(
+      "\n| algorithm | flaps to 90 %%: median (reached) | to 95 %%: median (reached) | each run to 95 %% |\n"
+      "|---|---|---|---|\n");
   std::vector<Row> rows;
   for (bench::Algo a : bench::all_algorithms()) {
     if (a == bench::Algo::Cmaes || prior_only) continue;  // needs python3-cmaes through heave evaluate: not here

@@ -4,9 +4,9 @@
 // plant tracked after every trial (OptimumTracker). With the true plant as its own model the run is at
 // 95 % of the optimum from its first flap, far sooner than from the thesis' start; with a model 30 %
 // off, whose optimum is a poor waveform on the true plant, the learner's own estimate takes over and
-// still climbs to 95 % of the true plant's optimum. (Neither test asks the mean to stay there: at the
-// session's η = 4.4 the learner wanders off the optimum's kink later with or without a prior,
-// docs/benchmarks.md "Learning from the model".)
+// still climbs to 95 % of the true plant's optimum. With the true plant as its model the mean also
+// stays near the optimum: the model's curvature caps the step (docs/design.md §6.5, "Step"); at the
+// thesis' η = 4.4 it wandered off the optimum's kink to 16-76 % within 20 flaps.
 #include <algorithm>
 #include <cstdio>
 #include <optional>
@@ -23,10 +23,11 @@
 namespace heave::bench {
 namespace {
 
+constexpr double kStaysNear = 0.9;  // the mean's fraction of the optimum at the end, with the prior
 constexpr int kSeeds = 3;
 constexpr int kFlapsWithout = 200;         // from the sine: the three seeds reach 95 % after 63-145 flaps
 constexpr int kFlapsWithPrior = 20;        // from the true optimum: at 95 % before the first flap
-constexpr int kFlapsFromWrongModel = 400;  // it got there after 155 flaps
+constexpr int kFlapsFromWrongModel = 400;  // 265 flaps (155 before the capped step, design.md §6.5)
 constexpr double kFarFewer = 20.0;         // "far fewer flaps": at least 20x (1 flap standing in for 0)
 constexpr double kModelError = 0.3;        // the wrong model: each fitted parameter 30 % off
 
@@ -94,6 +95,7 @@ TEST(PriorLearning, WithTheTruePlantAsItsModelTheRunReaches95PercentFarSooner) {
         a.final_fraction, static_cast<long long>(b.to95.value_or(-1)), b.start_fraction, b.final_fraction);
     ASSERT_TRUE(b.to95.has_value());
     EXPECT_EQ(*b.to95, 0) << "the model's optimum is the true plant's: 95 % before the first flap";
+    EXPECT_GE(b.final_fraction, kStaysNear) << "the capped step keeps the mean near the optimum it started at";
     EXPECT_LT(a.start_fraction, 0.95) << "the thesis' start is below the target";
     without.push_back(a.to95 ? static_cast<double>(*a.to95) : static_cast<double>(kFlapsWithout));
   }

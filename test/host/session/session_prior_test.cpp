@@ -29,6 +29,29 @@ LearnConfig prior_config() {
   return c;
 }
 
+// The step cap (docs/design.md §6.5, "Step"): at the capped rate the stationary loss the model
+// predicts along its stiffest knot is exactly the target; a flat model leaves the rate alone.
+TEST(SessionPrior, TheModelsCurvatureCapsTheLearningRateAtTheTargetLoss) {
+  LearnConfig c = prior_config();
+  const double cap = Session::prior_learning_rate_cap(c);
+  const double h = 364.0, b = 3.08, s2 = c.learner.sigma * c.learner.sigma;
+  const double kappa = s2 * h / b, a = cap * kappa;
+  EXPECT_NEAR(kappa * a / (4.0 * (2.0 - a)), 0.02, 1e-12) << "the predicted stationary loss";
+  ASSERT_LT(cap, c.learner.learning_rate) << "the thesis' eta = 4.4 loses more than 2 % on this curvature";
+  EXPECT_DOUBLE_EQ(Session::learner_config(c).learning_rate, cap);
+  const double loss_at_eta =
+      kappa * (c.learner.learning_rate * kappa) / (4.0 * (2.0 - c.learner.learning_rate * kappa));
+  EXPECT_GT(loss_at_eta, 0.1) << "eta = 4.4 is predicted to lose over 10 %";
+  c.prior.curvature = {1.0, 1.0, 1.0, 1.0, 1.0};  // a flat model: the thesis' rate is safe
+  EXPECT_GT(Session::prior_learning_rate_cap(c), c.learner.learning_rate);
+  EXPECT_DOUBLE_EQ(Session::learner_config(c).learning_rate, c.learner.learning_rate);
+  c.learner.relative_step = false;  // eta sigma^2 h is then the contraction itself
+  c.prior.curvature = {364.0, 357.0, 197.0, 131.0, 248.0};
+  EXPECT_NEAR(Session::prior_learning_rate_cap(c) * s2 * h, a, 1e-12);
+  c.prior.solved = false;
+  EXPECT_TRUE(std::isinf(Session::prior_learning_rate_cap(c)));
+}
+
 TEST(SessionPrior, TheLearnerStartsAtThePriorWithItsGradientAndResumesExactly) {
   const fs::path d = fs::temp_directory_path() / ("heave_session_prior_" + std::to_string(::getpid()));
   fs::remove_all(d);

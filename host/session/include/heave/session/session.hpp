@@ -123,6 +123,8 @@ class Session {
 
   // The learner's configuration for this session config (thesis default with the config's values).
   static heave::learning::WeightPerturbationConfig learner_config(const LearnConfig& config);
+  // The learning rate a solved model prior allows (docs/design.md §6.5, "Step"); +inf without one.
+  static double prior_learning_rate_cap(const LearnConfig& config);
   static const char* phase_name(Phase p);
 
  private:
