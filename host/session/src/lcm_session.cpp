@@ -20,11 +20,10 @@ namespace {
 
 using heave::clock::mono_s;
 
-constexpr int kReceiveWait_ms = 20;    // one pass of the loop: LCM's wait, then the session's poll
-constexpr double kStopResend_s = 1.0;  // after a write failure: STOP again until the rig confirms
-constexpr double kStopRampMargin_s = 15;
-constexpr double kLingerWallMargin_s = 10;  // a lingering receive's wait past its rig time [s]  // the rig's stop: the
-                                            // period under way, the ramp, settling
+constexpr int kReceiveWait_ms = 20;         // one pass of the loop: LCM's wait, then the session's poll
+constexpr double kStopResend_s = 1.0;       // after a write failure: STOP again until the rig confirms
+constexpr double kStopRampMargin_s = 15;    // the rig's stop: the period under way, the ramp, settling
+constexpr double kLingerWallMargin_s = 10;  // a lingering receive's wait past its rig time [s]
 
 // LCM's handlers call the session. An exception must not cross LCM's C code, so it is kept and
 // rethrown by the loop; after a failed write the handlers only keep the rig's state.
