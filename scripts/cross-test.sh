@@ -48,7 +48,8 @@ start=$SECONDS
 qemu_stalls='^(SpscQueue\.TwoThreadsSeeEveryItemInOrder|TripleBuffer\.ReaderGetsNewestCompleteValues'
 qemu_stalls+='|ControlLoop\.LockstepWithAnsweringDevicesLosesNoSamples|ControlLoop\.LockstepTimeoutCountsLostSamplesAndFaults'
 qemu_stalls+='|ControlLoop\.StopRequestEndsInASafeStateWithTheDriveDisabled|ControlLoop\.MeasuresReceiveToTickFromTheKernelsTimestamps'
-qemu_stalls+='|ControlLoop\.WakesTheLinkOnceWhenTheRawQueueReachesAQuarter|Wakeup\.ANotifyFromAnotherThreadEndsAWait'
+qemu_stalls+='|ControlLoop\.WakesTheLinkOnceWhenTheRawQueueReachesAQuarter|ControlLoop\.ARawQueueNobodyDrainsCountsWhatTheTickDropped'
+qemu_stalls+='|Wakeup\.ANotifyFromAnotherThreadEndsAWait'
 qemu_stalls+='|LcmLinkThread\.SleepsBetweenStatusesYetAnswersAMessageAndStopsAtOnce)$'
 echo "cross-test: not under qemu (a guest's pthread_create stalls there; run natively): $qemu_stalls"
 (cd "$build" && ctest -L cross -E "$qemu_stalls" --output-on-failure --timeout 300 -j 2)
