@@ -19,8 +19,8 @@
 #   disk_full   the run directory's file system fills mid-run: heave learn stops the rig at once (not
 #               its host watchdog), exits 1 naming the write; the log resumes to the budget
 #   excite      heave excite --lcm-url: against a rig without --raw it fails naming the flag; with it,
-#               the flaps and the spin-down after them are one stretch of raw ticks in the log, as
-#               long as asked for in the rig's time, and heave sysid fits it
+#               the flaps and the spin-down after them are one run of consecutive raw ticks in the
+#               log, the spin-down as long as asked for in the rig's time, and heave sysid fits it
 # Every case but bad_policy and forged_unsigned runs signed: heave keygen makes the key for both sides.
 # Exit 0 pass, 1 fail, 77 skip (no network namespace here).
 set -euo pipefail
@@ -263,17 +263,15 @@ case_excite() {
   ((EXIT_CODE == 0)) || fail "heave excite exited $EXIT_CODE"
   grep -q "heave excite: finished" excite.log || fail "heave excite did not finish: $(tail -n 2 excite.log)"
   ! grep -q "after the run were logged" excite.log || fail "the spin-down was cut short: $(tail -n 1 excite.log)"
+  # The log's own raw samples: consecutive ticks, the flaps and the spin-down, in the rig's time (a
+  # loaded machine's late ticks make z jump between samples, which heave sysid splits at, so the
+  # stretches it fits are not the measure here; docs/sysid.md §2).
+  python3 "$SRC/check_raw_log.py" run --min-seconds $((flaps + priming + spin_down - 1)) --rest-seconds $spin_down \
+    > raw_check.log 2>&1 || fail "the excitation's raw log: $(cat raw_check.log)"
+  note "$(cat raw_check.log)"
   "$HEAVE" sysid run --plant "$ROOT/sim/plants/rigid.toml" --out fitted.toml --no-plot > sysid.log 2>&1 ||
     fail "heave sysid of the excitation exited $?"
-  # "heave sysid: N segment(s), S s of raw samples, F flaps; ...": one stretch, the flaps and the rest.
-  local line segments seconds
-  line=$(grep -m1 "segment(s)" sysid.log) || fail "heave sysid did not say what it read"
-  segments=$(sed -E 's/.*: ([0-9]+) segment.*/\1/' <<< "$line")
-  seconds=$(sed -E 's/.*, ([0-9.]+) s of raw.*/\1/' <<< "$line")
-  note "$line"
-  ((segments == 1)) || fail "the excitation's raw samples are $segments stretches, expected 1 (a gap at the spin-down?)"
-  awk -v s="$seconds" -v min=$((flaps + priming + spin_down - 1)) 'BEGIN { exit !(s >= min) }' ||
-    fail "$seconds s of raw samples, expected >= $((flaps + priming + spin_down - 1)) (the flaps and the spin-down)"
+  note "$(grep -m1 "segment(s)" sysid.log)"
   [[ -s fitted.toml ]] || fail "heave sysid wrote no fitted plant"
   shutdown_rig_and_sim
 }
