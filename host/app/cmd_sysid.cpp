@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 struct SysidOptions {
   std::vector<std::string> runs;
   std::string plant, out, plot;
-  bool no_plot = false, progress = false;
+  bool no_plot = false, progress = false, simulated_plant = false;
 };
 
 std::string read_text(const std::string& path) {
@@ -42,12 +42,22 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   }
   sysid::LogData data;
   try {
-    data = sysid::load_runs(std::vector<fs::path>(o.runs.begin(), o.runs.end()));
+    data = sysid::load_runs(std::vector<fs::path>(o.runs.begin(), o.runs.end()), {o.simulated_plant});
   } catch (const sysid::DataError& e) {
     throw UsageError(e.what());
   }
   std::printf("heave sysid: %zu segment(s), %.1f s of raw samples, %lld flaps; fitting from %s\n", data.segments.size(),
               static_cast<double>(data.samples) * 1e-3, static_cast<long long>(data.trials), o.plant.c_str());
+  if (data.off_time_ticks > 0 && o.simulated_plant)
+    std::printf(
+        "heave sysid: %lld tick(s) the rig ran late, kept (--simulated-plant: heave-sim steps one tick per SYNC)\n",
+        static_cast<long long>(data.off_time_ticks));
+  else if (data.off_time_ticks > 0)
+    std::printf(
+        "heave sysid: %lld tick(s) the rig ran late (rig time off 1 ms by more than %lld us) split the "
+        "samples there; %lld samples in stretches under %.0f s left out (a PREEMPT_RT kernel keeps ticks on time)\n",
+        static_cast<long long>(data.off_time_ticks), static_cast<long long>(sysid::kMaxTickSlip_us),
+        static_cast<long long>(data.dropped_samples), sysid::kMinSegment_s);
   std::fflush(stdout);
   sysid::FitOptions fo;
   fo.progress = o.progress;
@@ -86,6 +96,9 @@ void add_sysid_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--plot", o->plot, "PNG of measured vs predicted force and wing speed (default: OUT_fit.png)");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG");
   cmd->add_flag("--progress", o->progress, "Ceres' iterations on stdout");
+  cmd->add_flag("--simulated-plant", o->simulated_plant,
+                "the runs drove heave-sim, whose plant steps one tick per SYNC: a tick the rig ran late is "
+                "kept, not split at (docs/sysid.md §2)");
   cmd->callback([o, &exit_code] { run_sysid(*o, exit_code); });
 }
 

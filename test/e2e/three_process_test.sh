@@ -269,7 +269,9 @@ case_excite() {
   python3 "$SRC/check_raw_log.py" run --min-seconds $((flaps + priming + spin_down - 1)) --rest-seconds $spin_down \
     > raw_check.log 2>&1 || fail "the excitation's raw log: $(cat raw_check.log)"
   note "$(cat raw_check.log)"
-  "$HEAVE" sysid run --plant "$ROOT/sim/plants/rigid.toml" --out fitted.toml --no-plot > sysid.log 2>&1 ||
+  # heave-sim steps its plant one tick per SYNC, so the late ticks lost no plant time: --simulated-plant.
+  "$HEAVE" sysid run --plant "$ROOT/sim/plants/rigid.toml" --out fitted.toml --no-plot --simulated-plant \
+    > sysid.log 2>&1 ||
     fail "heave sysid of the excitation exited $?"
   note "$(grep -m1 "segment(s)" sysid.log)"
   [[ -s fitted.toml ]] || fail "heave sysid wrote no fitted plant"

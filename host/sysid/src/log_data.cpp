@@ -30,6 +30,12 @@ std::uint64_t big_endian(const unsigned char* p, int n) {
   return v;
 }
 
+// Tick b came on time after tick a (log_data.hpp).
+bool on_time(const heave::raw_sample_t& a, const heave::raw_sample_t& b) {
+  constexpr auto kTick_us = static_cast<std::int64_t>(rig_spec::kTick_s * 1e6 + 0.5);
+  return std::abs(b.utime - a.utime - kTick_us) <= kMaxTickSlip_us;
+}
+
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -65,7 +71,7 @@ void check_event_log(const fs::path& log_path) {
   }
 }
 
-LogData load_runs(const std::vector<fs::path>& run_dirs) {
+LogData load_runs(const std::vector<fs::path>& run_dirs, const LoadOptions& options) {
   if (run_dirs.empty()) throw DataError("no run directory given (expected one or more RUN_DIR)");
   LogData out;
   const std::int64_t min_ticks = static_cast<std::int64_t>(kMinSegment_s / rig_spec::kTick_s);
@@ -101,7 +107,11 @@ LogData load_runs(const std::vector<fs::path>& run_dirs) {
     std::size_t begin = 0;
     while (begin < raw.size() && !usable[begin]) ++begin;
     for (std::size_t i = begin + 1; i <= raw.size(); ++i) {
-      if (i < raw.size() && usable[i] && raw[i].tick == raw[i - 1].tick + 1) continue;
+      if (i < raw.size() && usable[i] && raw[i].tick == raw[i - 1].tick + 1) {
+        const bool late = !on_time(raw[i - 1], raw[i]);
+        out.off_time_ticks += late ? 1 : 0;
+        if (!late || options.simulated_plant) continue;
+      }
       const auto n = static_cast<std::int64_t>(i - begin);
       if (n >= min_ticks) {
         out.segments.push_back(
@@ -119,6 +129,11 @@ LogData load_runs(const std::vector<fs::path>& run_dirs) {
     throw DataError("no stretch of at least " + std::to_string(static_cast<int>(kMinSegment_s)) +
                     " s of consecutive raw samples in " + run_dirs.front().string() +
                     (run_dirs.size() > 1 ? " and the others" : "") +
+                    (out.off_time_ticks > 0 && !options.simulated_plant
+                         ? " (" + std::to_string(out.off_time_ticks) +
+                               " ticks the rig ran late split them: run it on a PREEMPT_RT kernel, or, if the runs "
+                               "drove heave-sim, fit with --simulated-plant)"
+                         : std::string()) +
                     ": keep every period's samples (learn.toml [log] raw_every_flaps = 1) or use `heave excite`");
   return out;
 }

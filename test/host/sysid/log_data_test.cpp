@@ -1,6 +1,6 @@
 // log_data.hpp: an excitation's log reads as one segment that starts after centring and holds every
-// tick; a cut log, a file that is no event log and a directory without one are refused naming the
-// file and the fault.
+// tick; a tick the rig ran late splits it; a cut log, a file that is no event log and a directory
+// without one are refused naming the file and the fault.
 #include "heave/sysid/log_data.hpp"
 
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "heave/session/run_directory.hpp"
 #include "heave/sim/plant_file.hpp"
@@ -58,6 +59,45 @@ TEST_F(LogDataTest, AnExcitationIsOneSegmentFromTheEndOfCentringWithEveryTick) {
     ASSERT_NE(s[i].state, kCentering) << i;
     ASSERT_LT(std::abs(s[i].z_m), 0.06) << "centred z only (" << i << ")";
   }
+}
+
+// The run's log again, every raw sample from `late_tick` on `late_us` later in rig time: that tick
+// came late (a missed deadline) and the plant moved for longer than the one tick the model steps.
+void copy_with_late_tick(const fs::path& from, const fs::path& to, std::int64_t late_tick, std::int64_t late_us) {
+  fs::create_directories(to.parent_path());
+  lcm::LogFile in(from.string(), "r"), out(to.string(), "w");
+  ASSERT_TRUE(in.good() && out.good());
+  for (const lcm::LogEvent* e = in.readNextEvent(); e; e = in.readNextEvent()) {
+    lcm::LogEvent copy = *e;
+    heave::raw_batch_t b{};
+    std::vector<std::uint8_t> data;
+    if (copy.channel == "HEAVE_RAW" && b.decode(e->data, 0, e->datalen) == e->datalen) {
+      for (auto& s : b.samples)
+        if (s.tick >= late_tick) s.utime += late_us;
+      data.resize(static_cast<std::size_t>(b.getEncodedSize()));
+      ASSERT_EQ(b.encode(data.data(), 0, static_cast<int>(data.size())), static_cast<int>(data.size()));
+      copy.data = data.data();
+    }
+    ASSERT_EQ(out.writeEvent(&copy), 0);
+  }
+}
+
+TEST_F(LogDataTest, ALateTickEndsAStretchAndIsCounted) {
+  const LogData d = load_runs({root_ / "run"});
+  ASSERT_EQ(d.segments.size(), 1u);
+  const auto& s = d.segments.front().samples;
+  const std::int64_t mid = s[s.size() / 2].tick;
+  // Wake-up jitter within kMaxTickSlip_us keeps the stretch whole; a skipped period splits it there.
+  copy_with_late_tick(log(), root_ / "jitter" / session::RunDirectory::kLogFile, mid, kMaxTickSlip_us);
+  const LogData j = load_runs({root_ / "jitter"});
+  EXPECT_EQ(j.segments.size(), 1u);
+  EXPECT_EQ(j.off_time_ticks, 0);
+  copy_with_late_tick(log(), root_ / "late" / session::RunDirectory::kLogFile, mid, 1000);
+  const LogData l = load_runs({root_ / "late"});
+  ASSERT_EQ(l.segments.size(), 2u);
+  EXPECT_EQ(l.off_time_ticks, 1);
+  EXPECT_EQ(l.segments[1].samples.front().tick, mid);
+  EXPECT_EQ(l.samples, d.samples) << "a late tick splits, it loses no sample";
 }
 
 TEST_F(LogDataTest, ACutLogIsRefusedNamingTheFileAndTheByte) {
