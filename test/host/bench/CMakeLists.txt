@@ -16,6 +16,7 @@ heave_add_test(NAME bench_prior_learning_test SOURCES prior_learning_test.cpp LI
 # The learning-from-the-model benchmark, run by hand (docs/benchmarks.md "Learning from the model").
 add_executable(prior_benchmark prior_benchmark.cpp)
 target_link_libraries(prior_benchmark PRIVATE heave_bench heave_sysid heave_warnings)
+target_include_directories(prior_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/test/host/sysid)  # perturbed_plant.hpp
 add_test(NAME bench.prior_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prior_cli_test.sh $<TARGET_FILE:heave>
                                       ${PROJECT_SOURCE_DIR}/sim/plants/rigid.toml ${CMAKE_CURRENT_BINARY_DIR}/prior_cli)
 set_tests_properties(bench.prior_cli PROPERTIES LABELS "cli;learning" TIMEOUT 60)  # learning: heave demo runs

@@ -3,22 +3,20 @@
 //   build/ci/test/host/bench/prior_benchmark PLANT_SEED SEEDS BUDGET [CURVES_STEM] [--excite-flaps N]
 //                                            [--prior-only]
 // The "true" plant is the rigid plant with every parameter heave sysid fits, and the load cell's
-// noise, times (1 ± u), u uniform in [0.2, 0.5], the sign random too: test/host/sysid/recovery_test.cpp's
-// recipe and seeds. On it every peer of the harness (bench::run_one, base settings, from the thesis'
-// start) and the learner with a prior (Session::learner_config of a config with the prior applied,
-// as heave learn --prior runs it) spend BUDGET noisy flaps each; the flaps to 95 % of the plant's own
-// optimum are read from the same TraceRecorder every EVERY flaps. Three models: the fit of `heave
-// excite`'s run on the true plant by `heave sysid` (the same library calls: excite_in_process at
-// noise level 1, load_runs, fit from the shipped rigid.toml), one excitation and fit per seed, its
-// flaps counted in; the true plant itself (a perfect fit: a bound); and the shipped rigid.toml (no
-// fit at all). CURVES_STEM.dat/.gp/.png: the median curves (gnuplot).
+// noise, times (1 ± u), u uniform in [0.2, 0.5], the sign random too: the recovery test's recipe
+// and seeds (test/host/sysid/perturbed_plant.hpp). On it every peer of the harness (bench::run_one, base settings, from
+// the thesis' start) and the learner with a prior (Session::learner_config of a config with the prior applied, as heave
+// learn --prior runs it) spend BUDGET noisy flaps each; the flaps to 95 % of the plant's own optimum are read from the
+// same TraceRecorder every EVERY flaps. Three models: the fit of `heave excite`'s run on the true plant by `heave
+// sysid` (the same library calls: excite_in_process at noise level 1, load_runs, fit from the shipped rigid.toml), one
+// excitation and fit per seed, its flaps counted in; the true plant itself (a perfect fit: a bound); and the shipped
+// rigid.toml (no fit at all). CURVES_STEM.dat/.gp/.png: the median curves (gnuplot).
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -31,22 +29,12 @@
 #include "heave/sysid/log_data.hpp"
 #include "heave/sysid/model.hpp"
 
+#include "perturbed_plant.hpp"
+
 namespace {
 
 using namespace heave;
-constexpr double kMinPerturbation = 0.2, kMaxPerturbation = 0.5;  // recovery_test.cpp's
 constexpr long kEvery = 5;
-
-sim::PlantConfig perturbed(std::uint64_t seed) {
-  sim::PlantConfig c = sim::shipped_plant(sim::Wing::Rigid);
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(kMinPerturbation, kMaxPerturbation);
-  std::bernoulli_distribution up(0.5);
-  for (const sysid::ParamInfo& p : sysid::param_table())
-    sysid::set(c, p.id, sysid::get(c, p.id) * (up(g) ? 1.0 + u(g) : 1.0 - u(g)));
-  c.load_cell_noise_N *= up(g) ? 1.0 + u(g) : 1.0 - u(g);
-  return c;
-}
 
 // heave excite (in-process, the true plant, noise level 1), then heave sysid from the shipped plant.
 sim::PlantConfig fitted_model(const sim::PlantConfig& truth, std::uint64_t seed, int flaps, long* excitation_flaps) {
@@ -218,7 +206,7 @@ int main(int argc, char** argv) {
   const std::uint64_t plant_seed = std::strtoull(pos[0].c_str(), nullptr, 10);
   const int seeds = std::atoi(pos[1].c_str());
   const long budget = std::atol(pos[2].c_str());
-  const sim::PlantConfig truth = perturbed(plant_seed);
+  const sim::PlantConfig truth = sysid::perturbed_plant(plant_seed);
   bench::set_task_plant(truth);
   const double optimum = bench::noise_free_optimum(bench::TaskKind::Rigid);
   std::printf("plant seed %llu: optimum %.4f (bench::best_noise_free)\n", static_cast<unsigned long long>(plant_seed),

@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -22,26 +21,16 @@
 #include "heave/sysid/fit_output.hpp"
 #include "heave/sysid/log_data.hpp"
 
+#include "perturbed_plant.hpp"
+
 namespace heave::sysid {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kMinPerturbation = 0.2, kMaxPerturbation = 0.5;
 constexpr double kEstimateTolerance = 0.10;  // relative, or
 constexpr double kStandardErrors = 2.0;
 constexpr double kRewardTolerance = 0.03;
 constexpr int kExciteFlaps = 60;
-
-// Each fitted parameter times (1 +- u), u uniform in [0.2, 0.5], the sign random too.
-sim::PlantConfig perturbed(std::uint64_t seed) {
-  sim::PlantConfig c = sim::shipped_plant(sim::Wing::Rigid);
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(kMinPerturbation, kMaxPerturbation);
-  std::bernoulli_distribution up(0.5);
-  for (const ParamInfo& p : param_table()) set(c, p.id, get(c, p.id) * (up(g) ? 1.0 + u(g) : 1.0 - u(g)));
-  c.load_cell_noise_N *= up(g) ? 1.0 + u(g) : 1.0 - u(g);
-  return c;
-}
 
 // Five waveforms of the rig's range, none the excitation's sine start or one of its draws.
 std::vector<Waveform> held_out_waveforms() {
@@ -51,7 +40,7 @@ std::vector<Waveform> held_out_waveforms() {
 }
 
 void check_recovery(std::uint64_t seed) {
-  const sim::PlantConfig truth = perturbed(seed);
+  const sim::PlantConfig truth = perturbed_plant(seed);
   // HEAVE_SYSID_LOGS=DIR keeps each plant's excitation run in DIR and reuses it (the excitation is
   // seeded, so the log is the same): for measuring changes of the fit alone.
   const char* keep = std::getenv("HEAVE_SYSID_LOGS");
