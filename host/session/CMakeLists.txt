@@ -5,6 +5,7 @@ add_library(heave_session
   src/priming.cpp
   src/raw_log.cpp
   src/session.cpp
+  src/session_learner.cpp
   src/session_state.cpp
   src/session_flow.cpp
   src/session_priming.cpp

@@ -123,8 +123,10 @@ class Session {
 
   // The learner's configuration for this session config (thesis default with the config's values).
   static heave::learning::WeightPerturbationConfig learner_config(const LearnConfig& config);
-  // The learning rate a solved model prior allows (docs/design.md §6.5, "Step"); +inf without one.
+  // The learning rate a solved model prior allows (docs/design.md §6.5, "Step"): the model predicts
+  // the mean's stationary loss at kPriorStationaryLoss of its optimum's reward; +inf without one.
   static double prior_learning_rate_cap(const LearnConfig& config);
+  static constexpr double kPriorStationaryLoss = 0.02;
   static const char* phase_name(Phase p);
 
  private:
