@@ -36,7 +36,7 @@ TEST(SessionPrior, TheModelsCurvatureCapsTheLearningRateAtTheTargetLoss) {
   const double cap = Session::prior_learning_rate_cap(c);
   const double h = 364.0, b = 3.08, s2 = c.learner.sigma * c.learner.sigma;
   const double kappa = s2 * h / b, a = cap * kappa;
-  EXPECT_NEAR(kappa * a / (4.0 * (2.0 - a)), 0.02, 1e-12) << "the predicted stationary loss";
+  EXPECT_NEAR(kappa * a / (4.0 * (2.0 - a)), Session::kPriorStationaryLoss, 1e-12) << "the predicted stationary loss";
   ASSERT_LT(cap, c.learner.learning_rate) << "the thesis' eta = 4.4 loses more than 2 % on this curvature";
   EXPECT_DOUBLE_EQ(Session::learner_config(c).learning_rate, cap);
   const double loss_at_eta =
