@@ -10,9 +10,9 @@ endif()
 
 if(TARGET heave-sim AND TARGET heave-rig AND TARGET heave)
   # The third party of the scripts: plays the host for bad_policy, watches the rig, checks run dirs.
-  add_executable(heave_e2e_probe e2e_probe.cpp)
-  target_link_libraries(heave_e2e_probe PRIVATE heave_common heave_lcmtypes heave_sim tomlplusplus::tomlplusplus
-                        CLI11::CLI11 heave_warnings)
+  add_executable(heave_e2e_probe e2e_probe.cpp e2e_probe_raw.cpp)
+  target_link_libraries(heave_e2e_probe PRIVATE heave_common heave_lcmtypes heave_sim heave_session
+                        tomlplusplus::tomlplusplus CLI11::CLI11 heave_warnings)
   # The link cases (interrupt, forged sender, full disk) are in three_process_link_cases.sh.
   foreach(case learn resume kill_sim bad_policy interrupt forged_unsigned forged_signed disk_full excite)
     add_test(NAME e2e_three_process_${case}

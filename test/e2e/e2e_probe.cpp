@@ -10,6 +10,8 @@
 //                 rig made of it (docs/hardening.md, "A rig without a key").
 //   check-run     reads a run directory's events.lcmlog with LCM's own log reader and its CSVs:
 //                 policy seqs continuous, no trial lost or counted twice, reward improved.
+//   check-raw     a run directory's raw samples: consecutive ticks over a span of rig time, the
+//                 last part at rest (e2e_probe_raw.hpp).
 // Exit 0 when the check holds, 1 with the reason on stderr when not, 2 for bad usage.
 #include <chrono>
 #include <cmath>
@@ -38,6 +40,8 @@
 #include "heave/sim/prescribed_run.hpp"
 #include "heave/status_t.hpp"
 #include "heave/trial_t.hpp"
+
+#include "e2e_probe_raw.hpp"
 
 namespace {
 
@@ -458,12 +462,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   c->add_option("--min-gain", co.min_gain_pct, "the final mean must beat the start by this [%], noise-free");
   c->add_option("--wing", co.wing, "the plant's wing for --min-gain")->capture_default_str();
+  heave::e2e::CheckRawOptions ro;
+  auto* raw = app.add_subcommand("check-raw", "check a run directory's raw samples (e2e_probe_raw.hpp)");
+  raw->add_option("run_dir", ro.run_dir)->required()->check(CLI::ExistingDirectory);
+  raw->add_option("--min-seconds", ro.min_seconds, "rig time the samples must span [s]")->required();
+  raw->add_option("--rest-seconds", ro.rest_seconds, "rig time at rest after the last RUNNING tick [s]")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // the scripts wait for lines in redirected output
   try {
     if (*bad) return bad_policies(url, timeout_s);
     if (*w) return watch(wo);
     if (*f) return forge(url, seq_offset, timeout_s);
+    if (*raw) return heave::e2e::check_raw(ro);
     return check_run(co);
   } catch (const Failure& e) {
     std::fprintf(stderr, "heave_e2e_probe: FAILED: %s\n", e.what());

@@ -266,7 +266,7 @@ case_excite() {
   # The log's own raw samples: consecutive ticks, the flaps and the spin-down, in the rig's time (a
   # loaded machine's late ticks make z jump between samples, which heave sysid splits at, so the
   # stretches it fits are not the measure here; docs/sysid.md §2).
-  python3 "$SRC/check_raw_log.py" run --min-seconds $((flaps + priming + spin_down - 1)) --rest-seconds $spin_down \
+  "$PROBE" check-raw run --min-seconds $((flaps + priming + spin_down - 1)) --rest-seconds $spin_down \
     > raw_check.log 2>&1 || fail "the excitation's raw log: $(cat raw_check.log)"
   note "$(cat raw_check.log)"
   # heave-sim steps its plant one tick per SYNC, so the late ticks lost no plant time: --simulated-plant.
