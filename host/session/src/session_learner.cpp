@@ -1,10 +1,10 @@
 // The learner a session runs (Session::learner_config): the weight-perturbation config from a
 // LearnConfig, with a model prior's start, gradient and step cap (docs/design.md §6.5).
-#include "heave/session/session.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "heave/session/session.hpp"
 
 namespace heave::session {
 
