@@ -25,6 +25,11 @@ function(heave_add_test)
   endif()
 endfunction()
 
+# Counting operator new for the tests that show a path allocation-free (allocation_counter.hpp).
+add_library(heave_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(heave_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support/include)
+target_link_libraries(heave_allocation_counter PRIVATE heave_warnings)
+
 # One folder per library (the library's own units), then the suites that cross libraries.
 set(HEAVE_TEST_DIRS common canopen config auth sim firmware/core firmware/io simrig)
 if(HEAVE_BUILD_HOST)

@@ -1,7 +1,9 @@
-# heave_canopen's units (alloc_test: its own binary, it replaces the global operator new), and the candump logs of heave-sim and heave-rig read with python3-can.
+# heave_canopen's units (alloc_test: its own binary, heave_allocation_counter replaces the global
+# operator new), and the candump logs of heave-sim and heave-rig read with python3-can.
 foreach(unit cob_id nmt sdo emcy cia402 candump alloc)
   heave_add_test(NAME canopen_${unit}_test SOURCES ${unit}_test.cpp LIBS heave_canopen LABELS unit)
 endforeach()
+target_link_libraries(canopen_alloc_test PRIVATE heave_allocation_counter)
 if(TARGET heave-sim AND TARGET heave-rig)
   add_test(NAME canopen.candump_programs
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/candump_programs_test.sh $<TARGET_FILE:heave-sim>

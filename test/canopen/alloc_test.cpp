@@ -1,13 +1,11 @@
 // What the 1 kHz tick would call must never allocate (docs/can.md, "CANopen library"): a global
-// operator new hook counts every allocation made while SDO transfers, the heartbeat consumer, the
-// CiA 402 machines, the EMCY/NMT decoders and a RecordingBus (send and receive) run.
+// operator new hook (allocation_counter.hpp) counts every allocation made while SDO transfers, the
+// heartbeat consumer, the CiA 402 machines, the EMCY/NMT decoders and a RecordingBus (send and
+// receive) run.
 #include <unistd.h>
 
 #include <array>
-#include <atomic>
-#include <cstdlib>
 #include <filesystem>
-#include <new>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -17,38 +15,12 @@
 #include "heave/canopen/emcy.hpp"
 #include "heave/canopen/nmt.hpp"
 #include "heave/canopen/sdo.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Replacing the global operators with malloc/free is the standard's own pattern; GCC's
-// mismatched-new-delete check does not know these are the replacements.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "heave/test/allocation_counter.hpp"
 
 namespace heave::canopen {
 namespace {
 
-struct Counting {
-  Counting() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~Counting() { g_counting = false; }
-};
+using Counting = heave::test::CountingAllocations;
 
 TEST(CanopenAlloc, TickPathsAllocateNothing) {
   std::array<std::uint8_t, 40> domain{};
@@ -97,7 +69,7 @@ TEST(CanopenAlloc, TickPathsAllocateNothing) {
       while (peer->receive(rx)) {
       }
     }
-    EXPECT_EQ(g_allocations.load(), 0) << "allocations on the tick paths";
+    EXPECT_EQ(heave::test::allocations(), 0) << "allocations on the tick paths";
   }
   EXPECT_EQ(transfers_done, 2000);
   EXPECT_EQ(enabler.outcome(), cia402::DriveEnabler::Outcome::Enabled);

@@ -4,6 +4,7 @@ foreach(t rig_plant_test rig_plant_alloc_test)
   heave_add_test(NAME ${t} SOURCES ${t}.cpp LIBS heave_simrig LABELS integration)
   target_compile_definitions(${t} PRIVATE HEAVE_RIG_CONFIG_FILE="${HEAVE_RIG_CONFIG_FILE}")
 endforeach()
+target_link_libraries(rig_plant_alloc_test PRIVATE heave_allocation_counter)
 
 # Multi-process: heave-rig + heave-sim over unix:@, LCM in the test's own network namespace.
 heave_add_test(NAME rig_sim_e2e_test SOURCES rig_sim_e2e_test.cpp LIBS heave_common heave_lcmtypes LABELS e2e integration)

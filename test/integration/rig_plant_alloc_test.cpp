@@ -1,32 +1,13 @@
 // The closed loop makes no heap allocation per tick: loop + inproc bus + RigCore (and the plant and
 // device emulator on the other side) over 100,000 lockstep ticks while running the sine preset.
-// Its own binary because it replaces the global operator new with a counting one.
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// Its own binary because it replaces the global operator new with a counting one
+// (allocation_counter.hpp).
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "heave/simrig/sim_rig.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// Counting replacements of the global allocation functions. noinline: GCC otherwise inlines them
-// into call sites and (wrongly) reports free() on memory from operator new.
-[[gnu::noinline]] void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t n) { return operator new(n); }
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "heave/test/allocation_counter.hpp"
 
 namespace heave::simrig {
 namespace {
@@ -40,11 +21,11 @@ TEST(RigPlantAllocations, NoHeapAllocationInTheTickOver100000Ticks) {
   ASSERT_TRUE(rig.policy(1, w).accepted);
   ASSERT_TRUE(rig.command(heave::command_t::START).accepted);
   {  // the hook itself works: an allocation inside the window is counted
-    g_counting.store(true);
+    heave::test::start_counting();
     auto* probe = new std::vector<int>(3);
-    g_counting.store(false);
+    heave::test::stop_counting();
     delete probe;
-    ASSERT_EQ(g_allocations.exchange(0), 2);
+    ASSERT_EQ(heave::test::allocations(), 2);
   }
   long seen = 0;
   for (int i = 0; i < 100000; ++i) {
@@ -53,10 +34,10 @@ TEST(RigPlantAllocations, NoHeapAllocationInTheTickOver100000Ticks) {
     if (i % 1000 == 500) {
       ASSERT_TRUE(rig.policy(2 + i / 1000, w).accepted);
     }
-    g_counting.store(true);
+    heave::test::start_counting();
     rig.step_rt();
-    g_counting.store(false);
-    seen = g_allocations.load();
+    heave::test::stop_counting();
+    seen = heave::test::allocations();
     if (seen != 0) break;
     rig.drain();  // trials and raw samples leave through the LCM side; not part of the tick
   }

@@ -1,5 +1,5 @@
 # heave_sim's units. The physics checks (docs/sim.md) carry the `physics` label.
-heave_add_test(NAME plant_test SOURCES plant_test.cpp LIBS heave_sim LABELS unit)
+heave_add_test(NAME plant_test SOURCES plant_test.cpp LIBS heave_sim heave_allocation_counter LABELS unit)
 heave_add_test(NAME plant_drive_test SOURCES plant_drive_test.cpp LIBS heave_sim LABELS unit)
 heave_add_test(NAME plant_physics_test SOURCES plant_physics_test.cpp LIBS heave_sim LABELS physics)
 heave_add_test(NAME prescribed_run_test SOURCES prescribed_run_test.cpp LIBS heave_sim LABELS physics)

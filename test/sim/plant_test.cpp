@@ -1,27 +1,17 @@
 // Unit checks of the plant: configuration, sensor models, the drive train, bad input.
 #include "heave/sim/plant.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <new>
+#include <vector>
 
 #include <gtest/gtest.h>
+
+#include "heave/test/allocation_counter.hpp"
 
 using namespace heave::sim;
 namespace rig_spec = heave::rig_spec;
 using heave::Waveform;
-
-// Counts heap allocations so the step can be shown allocation-free.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 PlantConfig quiet(Wing wing = Wing::Rigid) {
@@ -186,16 +176,24 @@ TEST(Plant, KickAddsSpin) {
 }
 
 TEST(Plant, StepsNeverAllocate) {
+  {  // the hook itself works (so a zero below means something)
+    heave::test::CountingAllocations counting;
+    std::vector<int> probe(3);
+    probe[0] = 1;
+  }
+  ASSERT_EQ(heave::test::allocations(), 1);
   for (Wing wing : {Wing::Rigid, Wing::Rubber, Wing::Pitching}) {
     Plant plant(PlantConfig::for_wing(wing));
     const Waveform w = Waveform::from_preset(heave::Preset::Triangle, 1.0, rig_spec::kNominalAmplitude_m);
-    const long before = g_allocations.load();
-    for (int k = 1; k <= 2000; ++k) {
-      plant.step_prescribed(w.at(k * 1e-3), 1e-3);
-      plant.step_torque(0.1, 1e-3);
-      (void)plant.sense();
+    {
+      heave::test::CountingAllocations counting;
+      for (int k = 1; k <= 2000; ++k) {
+        plant.step_prescribed(w.at(k * 1e-3), 1e-3);
+        plant.step_torque(0.1, 1e-3);
+        (void)plant.sense();
+      }
     }
-    EXPECT_EQ(g_allocations.load(), before) << wing_name(wing);
+    EXPECT_EQ(heave::test::allocations(), 0) << wing_name(wing);
   }
 }
 

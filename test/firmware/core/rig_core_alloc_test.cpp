@@ -1,35 +1,13 @@
-// The 1 kHz tick must never allocate: a global operator new hook counts every allocation made
-// while RigCore::tick / on_frame run, over 100,000 ticks covering centering, running with a new
-// policy every period, stop, a fault and its clearing.
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// The 1 kHz tick must never allocate: a global operator new hook (allocation_counter.hpp) counts
+// every allocation made while RigCore::tick / on_frame run, over 100,000 ticks covering centering,
+// running with a new policy every period, stop, a fault and its clearing.
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "heave/test/allocation_counter.hpp"
+
 #include "rig_harness.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Replacing the global operators with malloc/free is the standard's own pattern; GCC's
-// mismatched-new-delete check does not know these are the replacements.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace heave::rig::test {
 namespace {
@@ -38,11 +16,14 @@ using C = heave::command_t;
 
 struct CountingHarness : Harness {
   long ticks_counted = 0;
+  long allocations = 0;  // inside tick()/on_frame() over every rt_tick
   void rt_tick() {
-    g_counting = true;
-    core.tick(t_us, out);
-    rig.handle(core, out, t_us);  // calls core.on_frame for every answer
-    g_counting = false;
+    {
+      heave::test::CountingAllocations counting;
+      core.tick(t_us, out);
+      rig.handle(core, out, t_us);  // calls core.on_frame for every answer
+    }
+    allocations += heave::test::allocations();
     ++ticks_counted;
     t_us += 1000;
     heave::trial_t tr;
@@ -57,13 +38,12 @@ TEST(RigCoreAllocation, TickNeverAllocatesOver100kTicks) {
   CountingHarness h;
   h.trials.reserve(1000);
   // The hook itself works (so a zero below means something).
-  g_counting = true;
   {
+    heave::test::CountingAllocations counting;
     std::vector<int> probe(3);
     probe[0] = 1;
   }
-  g_counting = false;
-  ASSERT_EQ(g_allocations.exchange(0), 1);
+  ASSERT_EQ(heave::test::allocations(), 1);
 
   h.rt_tick();
   h.rt_tick();  // first contact
@@ -87,7 +67,7 @@ TEST(RigCoreAllocation, TickNeverAllocatesOver100kTicks) {
   h.command(C::CLEAR_FAULT);
   while (h.ticks_counted < 100000) h.rt_tick();
 
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations inside tick()/on_frame()";
+  EXPECT_EQ(h.allocations, 0) << "allocations inside tick()/on_frame()";
   EXPECT_GE(h.ticks_counted, 100000);
   EXPECT_GT(h.trials.size(), 60u) << "the run really ran";
 }
