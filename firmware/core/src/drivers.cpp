@@ -237,15 +237,25 @@ std::int16_t torque_to_permille(double torque_Nm, std::int32_t rated_torque_mNm)
   return static_cast<std::int16_t>(pm > 32767.0 ? 32767.0 : (pm < -32768.0 ? -32768.0 : pm));
 }
 
-can_frame encode_drive_rpdo(const RigConfig& cfg, std::uint16_t controlword, double torque_Nm) noexcept {
+DriveRpdoLayout DriveRpdoLayout::of(const RigConfig& cfg) noexcept {
   const DeviceConfig& d = cfg.devices.drive;
-  can_frame f{};
-  f.can_id = co::rpdo_id(1, static_cast<std::uint8_t>(d.node_id));
+  DriveRpdoLayout l;
+  l.can_id = co::rpdo_id(1, static_cast<std::uint8_t>(d.node_id));
   const int dlc = d.rpdo.dlc();
-  f.can_dlc = static_cast<std::uint8_t>(dlc < 0 ? 0 : dlc);
-  if (const auto cw = d.rpdo.locate(cia402::kControlword, 0)) co::put_field(f, *cw, controlword);
-  if (const auto tq = d.rpdo.locate(cia402::kTargetTorque, 0))
-    co::put_field(f, *tq, static_cast<std::uint16_t>(torque_to_permille(torque_Nm, cfg.devices.rated_torque_mNm)));
+  l.dlc = static_cast<std::uint8_t>(dlc < 0 ? 0 : dlc);
+  l.controlword = d.rpdo.locate(cia402::kControlword, 0);
+  l.target_torque = d.rpdo.locate(cia402::kTargetTorque, 0);
+  l.rated_torque_mNm = cfg.devices.rated_torque_mNm;
+  return l;
+}
+
+can_frame encode_drive_rpdo(const DriveRpdoLayout& l, std::uint16_t controlword, double torque_Nm) noexcept {
+  can_frame f{};
+  f.can_id = l.can_id;
+  f.can_dlc = l.dlc;
+  if (l.controlword) co::put_field(f, *l.controlword, controlword);
+  if (l.target_torque)
+    co::put_field(f, *l.target_torque, static_cast<std::uint16_t>(torque_to_permille(torque_Nm, l.rated_torque_mNm)));
   return f;
 }
 

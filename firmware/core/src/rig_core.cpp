@@ -16,6 +16,7 @@ constexpr std::int8_t to_int(RigState s) noexcept { return static_cast<std::int8
 
 RigCore::Impl::Impl(const RigConfig& c)
     : cfg(c),
+      drive_rpdo(DriveRpdoLayout::of(c)),
       drivers(c),
       safety(c),
       centering(c.centering, c.calibration, c.control.tick_period_s),
@@ -358,7 +359,7 @@ void RigCore::Impl::tick(std::int64_t now_us, FrameOutbox& out) noexcept {
   last_saturated = u.saturated && enable;
 
   sync_counter = static_cast<std::uint8_t>(sync_counter % heave::canopen::kMaxSyncCounter + 1);
-  out.push(encode_drive_rpdo(cfg, cw, u.torque_Nm));
+  out.push(encode_drive_rpdo(drive_rpdo, cw, u.torque_Nm));
   out.push(heave::canopen::make_sync(sync_counter));
   drivers.sync_sent();
   estop_now = false;

@@ -65,6 +65,7 @@ struct RigCore::Impl {
   std::uint16_t drive_step(const Sample& s, bool want, bool& enable) noexcept;
 
   RigConfig cfg;
+  DriveRpdoLayout drive_rpdo;  // located once from cfg
   Drivers drivers;
   Safety safety;
   CenteringController centering;

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 
 #include "heave/canopen/pdo.hpp"
 #include "heave/rig/config.hpp"
@@ -135,9 +136,22 @@ class Drivers {
   BusEvents events_{};
 };
 
+// Where the drive's RPDO1 (rig.toml's mapping) carries its fields: located once, at start-up, so
+// the tick only writes them.
+struct DriveRpdoLayout {
+  canid_t can_id = 0;
+  std::uint8_t dlc = 0;
+  std::optional<heave::canopen::PdoField> controlword, target_torque;
+  std::int32_t rated_torque_mNm = 0;
+  static DriveRpdoLayout of(const RigConfig& cfg) noexcept;
+};
+
 // The drive's RPDO1: controlword and the target torque [N m] at the motor shaft in per mille of the
 // rated torque, saturating at the int16 range; a non-finite torque encodes 0.
-can_frame encode_drive_rpdo(const RigConfig& cfg, std::uint16_t controlword, double torque_Nm) noexcept;
+can_frame encode_drive_rpdo(const DriveRpdoLayout& layout, std::uint16_t controlword, double torque_Nm) noexcept;
+inline can_frame encode_drive_rpdo(const RigConfig& cfg, std::uint16_t controlword, double torque_Nm) noexcept {
+  return encode_drive_rpdo(DriveRpdoLayout::of(cfg), controlword, torque_Nm);
+}
 // Target torque in per mille of rated_torque_mNm, saturated; non-finite -> 0.
 std::int16_t torque_to_permille(double torque_Nm, std::int32_t rated_torque_mNm) noexcept;
 
