@@ -1,6 +1,6 @@
 // log_data.hpp: an excitation's log reads as one segment that starts after centring and holds every
-// tick; a tick the rig ran late splits it; a cut log, a file that is no event log and a directory
-// without one are refused naming the file and the fault.
+// tick; a tick the rig ran late splits it (unless the plant is heave-sim's); a cut log, a file that
+// is no event log and a directory without one are refused naming the file and the fault.
 #include "heave/sysid/log_data.hpp"
 
 #include <unistd.h>
@@ -98,6 +98,10 @@ TEST_F(LogDataTest, ALateTickEndsAStretchAndIsCounted) {
   EXPECT_EQ(l.off_time_ticks, 1);
   EXPECT_EQ(l.segments[1].samples.front().tick, mid);
   EXPECT_EQ(l.samples, d.samples) << "a late tick splits, it loses no sample";
+  // Against heave-sim (one plant tick per SYNC) the late tick lost no plant time: one stretch.
+  const LogData sim = load_runs({root_ / "late"}, {.simulated_plant = true});
+  EXPECT_EQ(sim.segments.size(), 1u);
+  EXPECT_EQ(sim.off_time_ticks, 1);
 }
 
 TEST_F(LogDataTest, ACutLogIsRefusedNamingTheFileAndTheByte) {
