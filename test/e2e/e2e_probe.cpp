@@ -49,9 +49,7 @@ using Clock = std::chrono::steady_clock;
 using heave::status_t;
 using heave::trial_t;
 
-struct Failure : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using heave::e2e::Failure;
 
 const char* state_name(int s) {
   static const char* names[] = {"IDLE", "CENTERING", "READY", "RUNNING", "STOPPING", "FAULT", "ESTOP"};
@@ -474,7 +472,10 @@ int main(int argc, char** argv) {
     if (*bad) return bad_policies(url, timeout_s);
     if (*w) return watch(wo);
     if (*f) return forge(url, seq_offset, timeout_s);
-    if (*raw) return heave::e2e::check_raw(ro);
+    if (*raw) {
+      heave::e2e::check_raw(ro);
+      return 0;
+    }
     return check_run(co);
   } catch (const Failure& e) {
     std::fprintf(stderr, "heave_e2e_probe: FAILED: %s\n", e.what());

@@ -6,9 +6,15 @@
 // would understate it.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 namespace heave::e2e {
+
+// A check of heave_e2e_probe that does not hold: main prints it and exits 1.
+struct Failure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct CheckRawOptions {
   std::string run_dir;
@@ -16,7 +22,7 @@ struct CheckRawOptions {
   double rest_seconds = 0.0;  // after the last RUNNING tick [s]
 };
 
-// 0 when the check holds (a line saying what was found on stdout), 1 with the reason on stderr.
-int check_raw(const CheckRawOptions& options);
+// Prints what it found when the check holds; Failure naming what was wrong when not.
+void check_raw(const CheckRawOptions& options);
 
 }  // namespace heave::e2e

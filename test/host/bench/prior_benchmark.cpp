@@ -4,13 +4,15 @@
 //                                            [--prior-only]
 // The "true" plant is the rigid plant with every parameter heave sysid fits, and the load cell's
 // noise, times (1 ± u), u uniform in [0.2, 0.5], the sign random too: the recovery test's recipe
-// and seeds (test/host/sysid/perturbed_plant.hpp). On it every peer of the harness (bench::run_one, base settings, from
-// the thesis' start) and the learner with a prior (Session::learner_config of a config with the prior applied, as heave
-// learn --prior runs it) spend BUDGET noisy flaps each; the flaps to 95 % of the plant's own optimum are read from the
-// same TraceRecorder every EVERY flaps. Three models: the fit of `heave excite`'s run on the true plant by `heave
-// sysid` (the same library calls: excite_in_process at noise level 1, load_runs, fit from the shipped rigid.toml), one
-// excitation and fit per seed, its flaps counted in; the true plant itself (a perfect fit: a bound); and the shipped
-// rigid.toml (no fit at all). CURVES_STEM.dat/.gp/.png: the median curves (gnuplot).
+// and seeds (test/host/sysid/perturbed_plant.hpp). On it every peer of the harness
+// (bench::run_one, base settings, from the thesis' start) and the learner with a prior
+// (Session::learner_config of a config with the prior applied, as heave learn --prior runs it)
+// spend BUDGET noisy flaps each; the flaps to 95 % of the plant's own optimum are read from the
+// same TraceRecorder every EVERY flaps. Three models: the fit of `heave excite`'s run on the true
+// plant by `heave sysid` (the same library calls: excite_in_process at noise level 1, load_runs,
+// fit from the shipped rigid.toml), one excitation and fit per seed, its flaps counted in; the
+// true plant itself (a perfect fit: a bound); and the shipped rigid.toml (no fit at all).
+// CURVES_STEM.dat/.gp/.png: the median curves (gnuplot).
 #include <unistd.h>
 
 #include <algorithm>
