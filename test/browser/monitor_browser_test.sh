@@ -75,6 +75,9 @@ probe_step() { wait_for "grep -qs '$1 done' probe.log || ! kill -0 ${PIDS[probe]
 # data-value of the element with id $2 in the dumped page $1 ("" when absent).
 dom_value() { sed -n "s/.*id=\"$2\"[^>]*data-value=\"\([^\"]*\)\".*/\1/p" "$1" | head -n 1; }
 el() { printf "document.getElementById('%s').dataset.value" "$1"; }
+# True once the charts have been drawn from every update the page has had (monitor.js draws at
+# the next animation frame, after the counts have changed).
+DRAWN="document.body.dataset.drawn === document.body.dataset.updates"
 
 start_monitor() {
   "$HEAVE" monitor "$@" --listen 127.0.0.1:0 > monitor.log 2>&1 &
@@ -90,7 +93,7 @@ expect_end_of_run() {
   FLAPS_CSV=$(($(wc -l < "$run/flaps.csv") - 1))
   LEARN_CSV=$(awk -F, 'NR > 1 && $13 != "priming"' "$run/flaps.csv" | wc -l)
   REWARD_CSV=$(tail -n 1 "$run/trials.csv" | cut -d, -f4)
-  echo "+$(el flaps-total) == $FLAPS_CSV && $(el state) == '$state'" > expect.js.tmp
+  echo "+$(el flaps-total) == $FLAPS_CSV && $(el state) == '$state' && $DRAWN" > expect.js.tmp
   mv expect.js.tmp expect.js
 }
 
@@ -133,7 +136,7 @@ case_live() {
     --key-file key > learn.log 2>&1 &
   PIDS[learn]=$!
   local t0=$SECONDS
-  start_probe "wait:+$(el flaps-total) >= $MIN_LIVE_FLAPS" dump:live.html waitfile:expect.js dump:final.html \
+  start_probe "wait:+$(el flaps-total) >= $MIN_LIVE_FLAPS && $DRAWN" dump:live.html waitfile:expect.js dump:final.html \
     shot:monitor.png
   probe_step dump 150 || fail "the page did not show $MIN_LIVE_FLAPS flaps: $(tail -n 2 probe.log)"
   kill -0 "${PIDS[learn]}" 2>/dev/null || fail "heave learn had ended before the page showed $MIN_LIVE_FLAPS flaps"

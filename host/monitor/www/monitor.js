@@ -87,6 +87,9 @@ function drawChart(svg, series, xlabel) {
 
 function draw() {
   dirty = false;
+  // What the charts show is every update up to this count (the browser tests wait on it: the
+  // counts change at once, the charts at the next animation frame).
+  document.body.dataset.drawn = String(updates);
   const n = run.reward.length, x = Array.from({ length: n }, (_, i) => i + 1);
   const learn = run.reward.map((r, i) => (run.priming[i] ? null : r));
   const prime = run.reward.map((r, i) => (run.priming[i] ? r : null));
