@@ -27,6 +27,9 @@ void check_config(const WeightPerturbationConfig& c) {
   if (!(c.learning_rate > 0.0) || !std::isfinite(c.learning_rate))
     throw std::invalid_argument("WeightPerturbation: learning rate = " + std::to_string(c.learning_rate) +
                                 " must be finite and > 0");
+  if (!(c.max_step >= 0.0) || !std::isfinite(c.max_step))
+    throw std::invalid_argument("WeightPerturbation: max step = " + std::to_string(c.max_step) +
+                                " must be finite and >= 0 (0 = no step cap)");
   if (!(c.baseline_decay >= 0.0 && c.baseline_decay < 1.0))
     throw std::invalid_argument("WeightPerturbation: baseline decay = " + std::to_string(c.baseline_decay) +
                                 " must be in [0, 1)");
@@ -153,7 +156,8 @@ WeightPerturbation::WeightPerturbation(const WeightPerturbation& o)
       blend_(o.blend_),
       feasible_(o.feasible_),
       shortened_(o.shortened_),
-      dropped_(o.dropped_) {}
+      dropped_(o.dropped_),
+      capped_(o.capped_) {}
 
 WeightPerturbation& WeightPerturbation::operator=(const WeightPerturbation& o) {
   if (this != &o) *this = WeightPerturbation(o);
@@ -280,7 +284,12 @@ double WeightPerturbation::step_unit(double reference) const {
 }
 
 void WeightPerturbation::apply_update(const Eigen::VectorXd& z, double advantage, double observed) {
-  update_ = config_.learning_rate * advantage * z;  // member scratch: no allocation
+  double factor = config_.learning_rate * advantage;  // |Δw| / |z|, clamped by the step cap
+  if (config_.max_step > 0.0 && std::abs(factor) > config_.max_step) {
+    factor = std::copysign(config_.max_step, factor);
+    ++capped_;
+  }
+  update_ = factor * z;  // member scratch: no allocation
   previous_ = w_;
   w_ += update_;
   project(w_);

@@ -13,9 +13,11 @@
 namespace heave::learning {
 namespace {
 
-// Version 2 added relative_step. Version 1 texts (written before it) are still read, as the
-// absolute step they ran; an older binary refuses a version 2 text rather than run it absolute.
-constexpr const char* kMagic = "heave-weight-perturbation 2";
+// Version 2 added relative_step, version 3 max_step (the step cap). Older texts are still read as
+// the steps they took: version 1 absolute, versions 1 and 2 uncapped. An older binary refuses a
+// newer text rather than run it another way.
+constexpr const char* kMagic = "heave-weight-perturbation 3";
+constexpr const char* kMagicV2 = "heave-weight-perturbation 2";
 constexpr const char* kMagicV1 = "heave-weight-perturbation 1";
 
 std::string vec(const Eigen::VectorXd& v) {
@@ -53,10 +55,10 @@ class Fields {
   explicit Fields(const std::string& text) {
     std::istringstream is(text);
     std::string line;
-    if (!std::getline(is, line) || (line != kMagic && line != kMagicV1))
-      throw std::invalid_argument(std::string("learner state: first line must be '") + kMagic + "' (or '" + kMagicV1 +
-                                  "')");
-    version_ = line == kMagic ? 2 : 1;
+    if (!std::getline(is, line) || (line != kMagic && line != kMagicV2 && line != kMagicV1))
+      throw std::invalid_argument(std::string("learner state: first line must be '") + kMagic + "' (or '" + kMagicV2 +
+                                  "', '" + kMagicV1 + "')");
+    version_ = line == kMagic ? 3 : line == kMagicV2 ? 2 : 1;
     while (std::getline(is, line)) {
       const auto sp = line.find(' ');
       map_[line.substr(0, sp)] = sp == std::string::npos ? "" : line.substr(sp + 1);
@@ -80,7 +82,7 @@ class Fields {
 
  private:
   std::map<std::string, std::string> map_;
-  int version_ = 2;
+  int version_ = 3;
 };
 
 }  // namespace
@@ -95,6 +97,7 @@ std::string WeightPerturbation::save() const {
      << "sigma " << hex_double(c.sigma) << '\n'
      << "learning_rate " << hex_double(c.learning_rate) << '\n'
      << "relative_step " << (c.relative_step ? 1 : 0) << '\n'
+     << "max_step " << hex_double(c.max_step) << '\n'
      << "baseline_mode " << to_string(c.baseline) << '\n'
      << "baseline_decay " << hex_double(c.baseline_decay) << '\n'
      << "sampler " << to_string(c.sampler) << '\n'
@@ -141,6 +144,7 @@ WeightPerturbation WeightPerturbation::restore(const std::string& text) {
   // Version 1 checkpoints were written before the relative step existed: they ran eq. 4.1 as
   // written, and a restored learner must go on taking the steps it took.
   c.relative_step = f.version() >= 2 && f.u64("relative_step") != 0;
+  c.max_step = f.version() >= 3 ? f.num("max_step") : 0.0;  // before version 3: uncapped
   try {
     c.baseline = parse_baseline_mode(f.str("baseline_mode"));
   } catch (const std::invalid_argument& e) {

@@ -193,8 +193,9 @@ TEST(WeightPerturbationStateTest, ACorruptedValueIsRefusedNamingWhatWasWrong) {
     const std::string why = refusal(with_field(s, c.key, c.value));
     EXPECT_NE(why.find(c.expect), std::string::npos) << c.key << " = " << c.value << ": " << why;
   }
-  // A version this build does not know (version 2 added relative_step; 1 is read as the absolute step).
-  EXPECT_NE(refusal("heave-weight-perturbation 3\n" + s.substr(s.find('\n') + 1)).find("first line"),
+  // A version this build does not know (version 3 added max_step, 2 relative_step; 1 is read as the
+  // absolute step, 1 and 2 uncapped).
+  EXPECT_NE(refusal("heave-weight-perturbation 4\n" + s.substr(s.find('\n') + 1)).find("first line"),
             std::string::npos);
 }
 

@@ -298,6 +298,7 @@ TEST(WeightPerturbationRelativeStepTest, AnOldCheckpointResumesWithTheAbsoluteSt
   auto c = WeightPerturbation::thesis_default(Eigen::VectorXd::LinSpaced(5, 0.2, 1.0));
   c.relative_step = false;
   c.learning_rate = kThesisAbsoluteLearningRate;  // what the old default was
+  c.max_step = 0.0;                               // and no step cap (format 3 added it)
   c.seed = 6;
   WeightPerturbation wp(c);
   Rng n0(3);
@@ -322,6 +323,46 @@ TEST(WeightPerturbationRelativeStepTest, AnOldCheckpointResumesWithTheAbsoluteSt
   // Format 2 requires the line: a text cut there is refused, not read as either mode.
   std::string cut = WeightPerturbation(c).save();
   cut.erase(cut.find(line), line.size());
+  EXPECT_THROW(WeightPerturbation::restore(cut), std::invalid_argument);
+}
+
+// The step cap: a reward far below its baseline moves w by exactly max_step |z|, away from z; one
+// near it moves w by η (r − b)/|b| z as before; max_step = 0 is eq. 4.1 uncapped.
+TEST(WeightPerturbationStepCapTest, AnOutlierMovesTheMeanByOnePerturbationAtMost) {
+  for (const double cap : {1.0, 0.5, 0.0}) {
+    auto c = WeightPerturbation::thesis_default(Eigen::VectorXd::LinSpaced(5, 0.2, 1.0));
+    c.max_step = cap;
+    WeightPerturbation wp(c);
+    wp.tell(wp.ask(), 2.0);  // the online baseline starts at 2
+    const Eigen::VectorXd w0 = wp.mean();
+    const Ask far = wp.ask();
+    wp.tell(far, 1.0);  // (r - b)/|b| = -0.5: eta times that is -2.2, past either cap
+    const double factor = cap > 0.0 ? -cap : c.learning_rate * -0.5;
+    EXPECT_TRUE(wp.mean().isApprox(w0 + factor * far.z, 1e-14)) << "cap " << cap;
+    EXPECT_EQ(wp.capped_updates(), cap > 0.0 ? 1u : 0u) << "cap " << cap;
+    const Eigen::VectorXd w1 = wp.mean();
+    const double b = wp.baseline();
+    const Ask near = wp.ask();
+    wp.tell(near, b * 1.01);  // eta * 0.01 = 0.044: under either cap
+    EXPECT_TRUE(wp.mean().isApprox(w1 + c.learning_rate * 0.01 * near.z, 1e-12)) << "cap " << cap;
+    EXPECT_EQ(wp.capped_updates(), cap > 0.0 ? 1u : 0u) << "cap " << cap;
+  }
+}
+
+TEST(WeightPerturbationStepCapTest, TheCapTravelsInTheCheckpointAndAVersion2TextRunsUncapped) {
+  auto c = WeightPerturbation::thesis_default(Eigen::VectorXd::LinSpaced(5, 0.2, 1.0));
+  c.max_step = 0.75;
+  WeightPerturbation wp(c);
+  const std::string text = wp.save();
+  EXPECT_EQ(WeightPerturbation::restore(text).config().max_step, 0.75);
+  std::string v2 = text;
+  const auto at = v2.find("max_step ");
+  ASSERT_NE(at, std::string::npos);
+  v2.erase(at, v2.find('\n', at) + 1 - at);
+  v2.replace(0, v2.find('\n'), "heave-weight-perturbation 2");
+  EXPECT_EQ(WeightPerturbation::restore(v2).config().max_step, 0.0);  // the steps it took
+  std::string cut = text;                                             // format 3 requires the line
+  cut.erase(at, cut.find('\n', at) + 1 - at);
   EXPECT_THROW(WeightPerturbation::restore(cut), std::invalid_argument);
 }
 

@@ -41,6 +41,18 @@
 // leaves the set and the draws about it stay runnable. The gradient estimate still sees the whole
 // update: what the trial measured does not change because the step was shortened. The predicate is
 // not state (save() does not write it): the owner sets it again after restore().
+// Step cap (max_step; docs/design.md §6.1): one update moves w at most max_step times the
+// perturbation it ran, |Δw| ≤ max_step |z| (for a pair, |d|): the factor η (r − b)/|b| is clamped
+// to ±max_step. The update extrapolates a first-order expansion of the reward (eq. 4.2) that the trial
+// only sampled out to |z|, and a reward far from its baseline (an online average lagging a moving
+// mean, turbulence, a kink of the landscape where two knots tie for the peak) would otherwise step
+// several radii on one flap's evidence: on the rigid wing's kink at its optimum both w + z and
+// w − 2.2 z are worse, so η = 4.4 walked the mean off it. 0 (this struct's default, and
+// thesis_default()'s) is eq. 4.1 as written, as the thesis ran it and the reproductions and peer
+// benchmarks run it. heave learn's default, kDefaultMaxStep = 0.5 (half a perturbation), binds
+// where |r − b|/|b| > 0.5/η ≈ 11 %; it is the smallest cap of 0.25, 0.5, 1 and 2 that does not slow
+// the climb from the smoothed square, and it holds the optimum best of those that do not
+// (docs/benchmarks.md, "The step cap"). The estimate sees the capped step.
 // withdraw(ask) forgets an Ask that will never run (the host refused it): in antithetic mode a
 // withdrawn Perturbed ask takes its mirror with it, so the next ask starts a new pair.
 // Several asks may be outstanding (a session pipelines one period ahead): each tell uses its own
@@ -114,6 +126,8 @@ inline constexpr double kMinRelativeBaseline = 1e-9;
 // Halvings of an update that would leave the feasible set before it is dropped: 2^-8 of a step is
 // below the sampling scale σ for any step the learning rate makes (see "Feasible set" above).
 inline constexpr int kMaxFeasibleHalvings = 8;
+// heave learn's max_step (see "Step cap" above): half a perturbation's radius.
+inline constexpr double kDefaultMaxStep = 0.5;
 // n0 of the model prior's weight (see "Model prior" above): as much evidence as 20 trials, about two
 // momentum time constants (β = 0.9), after which the learner's own estimate is steady.
 inline constexpr double kDefaultPriorTrials = 20.0;
@@ -125,6 +139,7 @@ struct WeightPerturbationConfig {
   // η > 0: per unit of relative advantage (r − b)/|b| with relative_step, else per unit of reward.
   double learning_rate = kThesisAbsoluteLearningRate * kRelativeStepReferenceReward;
   bool relative_step = true;  // Δw = η (r − b)/|b| z; false: η (r − b) z (eq. 4.1 as written)
+  double max_step = 0.0;      // |Δw| ≤ max_step |z| (step cap above); 0 = uncapped, eq. 4.1
   BaselineMode baseline = BaselineMode::Online;
   double baseline_decay = 0.8;  // γ in [0, 1) (online mode)
   SamplerKind sampler = SamplerKind::ReshapedShell;
@@ -173,6 +188,7 @@ class WeightPerturbation {
   void set_feasible(Feasible feasible) { feasible_ = std::move(feasible); }
   std::uint64_t shortened_updates() const { return shortened_; }  // halved to stay feasible (not saved)
   std::uint64_t dropped_updates() const { return dropped_; }      // left w where it was (not saved)
+  std::uint64_t capped_updates() const { return capped_; }        // clamped to max_step (not saved)
 
   const Eigen::VectorXd& mean() const { return w_; }
   double baseline() const { return baseline_; }
@@ -224,11 +240,11 @@ class WeightPerturbation {
   double partner_reward_ = 0.0;
   double partner_weight_ = 1.0;
   Eigen::VectorXd partner_z_;
-  Eigen::VectorXd update_, scaled_update_, direction_;  // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
-  Eigen::VectorXd previous_;                            // scratch: w before the update
-  Eigen::VectorXd blend_;                               // scratch: the prior's blend (reshape_with_prior)
-  Feasible feasible_;                                   // not state (above)
-  std::uint64_t shortened_ = 0, dropped_ = 0;           // diagnostics, not state
+  Eigen::VectorXd update_, scaled_update_, direction_;      // per-tell scratch (not state): Δw, Σ⁻¹Δw, d
+  Eigen::VectorXd previous_;                                // scratch: w before the update
+  Eigen::VectorXd blend_;                                   // scratch: the prior's blend (reshape_with_prior)
+  Feasible feasible_;                                       // not state (above)
+  std::uint64_t shortened_ = 0, dropped_ = 0, capped_ = 0;  // diagnostics, not state
 };
 
 std::string to_string(SamplerKind kind);
