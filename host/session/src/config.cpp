@@ -146,6 +146,7 @@ LearnConfig parse_config(std::string_view text, std::string_view src) {
       .real("sigma", l.sigma)
       .real("learning_rate", l.learning_rate)
       .boolean("relative_step", l.relative_step)
+      .real("max_step", l.max_step)
       .string("baseline", l.baseline)
       .real("baseline_decay", l.baseline_decay)
       .real("knot_bound", l.knot_bound)
@@ -215,6 +216,8 @@ void validate(const LearnConfig& c) {
        std::to_string(c.learner.sigma) + " (expected 0 < sigma < 1, relative to the mean's norm)");
   need(std::isfinite(c.learner.learning_rate) && c.learner.learning_rate > 0.0, "learner.learning_rate",
        std::to_string(c.learner.learning_rate) + " (expected > 0)");
+  need(std::isfinite(c.learner.max_step) && c.learner.max_step >= 0.0, "learner.max_step",
+       std::to_string(c.learner.max_step) + " (expected >= 0 perturbations per update; 0 = no cap)");
   try {
     heave::learning::parse_baseline_mode(c.learner.baseline);
   } catch (const std::invalid_argument& e) {
@@ -272,6 +275,7 @@ std::string to_toml(const LearnConfig& c) {
                               {"sigma", c.learner.sigma},
                               {"learning_rate", c.learner.learning_rate},
                               {"relative_step", c.learner.relative_step},
+                              {"max_step", c.learner.max_step},
                               {"baseline", c.learner.baseline},
                               {"baseline_decay", c.learner.baseline_decay},
                               {"knot_bound", c.learner.knot_bound},

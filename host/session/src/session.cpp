@@ -455,6 +455,10 @@ void Session::flap_row(const trial_t& m, FlapUse use, double weight) {
 void Session::begin_stop(const std::string& why, double now_s) {
   command(command_t::STOP, now_s);
   set_phase(Phase::Stopping, why);
+  if (learner_->config().max_step > 0.0)  // how often the step cap bound (docs/design.md §6.1)
+    note("learner: " + std::to_string(learner_->capped_updates()) + " of " + std::to_string(learner_->updates()) +
+         fmt(" updates capped at max_step = %g perturbations (counted since this process started)",
+             learner_->config().max_step));
 }
 
 void Session::poll(double now_s) {

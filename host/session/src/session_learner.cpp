@@ -34,6 +34,7 @@ heave::learning::WeightPerturbationConfig Session::learner_config(const LearnCon
   wc.sigma = c.learner.sigma;
   wc.learning_rate = c.learner.learning_rate;
   wc.relative_step = c.learner.relative_step;
+  wc.max_step = c.learner.max_step;
   wc.baseline_decay = c.learner.baseline_decay;
   wc.baseline = heave::learning::parse_baseline_mode(c.learner.baseline);  // checked by validate()
   wc.seed = c.learner.seed;

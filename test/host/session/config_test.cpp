@@ -29,6 +29,9 @@ TEST(LearnConfig, DefaultsAreTheThesisSetting) {
   EXPECT_TRUE(c.learner.relative_step);
   EXPECT_DOUBLE_EQ(c.learner.learning_rate, 2.0 * 2.2);
   EXPECT_TRUE(Session::learner_config(c).relative_step);
+  // ... with its step capped at half a perturbation (weight_perturbation.hpp, "Step cap").
+  EXPECT_EQ(c.learner.max_step, 0.5);
+  EXPECT_EQ(Session::learner_config(c).max_step, 0.5);
   EXPECT_EQ(c.trial.flaps_per_trial, 1);
   EXPECT_EQ(c.trial.settle_flaps, 0);
   EXPECT_EQ(c.flaps_per_candidate(), 1);
@@ -128,6 +131,7 @@ TEST(LearnConfig, BadInputNamesTheKeyAndWhatIsRight) {
   EXPECT_NE(error_of("[policy\n").find("t.toml:"), std::string::npos);
   EXPECT_NE(error_of("[stop]\nmax_flaps = \"many\"").find("must be an integer"), std::string::npos);
   EXPECT_NE(error_of("[learner]\nrelative_step = 1").find("learner.relative_step"), std::string::npos);
+  EXPECT_NE(error_of("[learner]\nmax_step = -0.5").find("learner.max_step"), std::string::npos);
 }
 
 TEST(LearnConfig, TheConfigAsRunReadsBackTheSame) {
@@ -138,8 +142,10 @@ TEST(LearnConfig, TheConfigAsRunReadsBackTheSame) {
   c.learner.sigma = 0.07;
   c.learner.baseline = "episodic";
   c.learner.relative_step = false;
+  c.learner.max_step = 0.0;
   c.stop.max_flaps = 321;
   const LearnConfig back = parse_config(to_toml(c), "roundtrip");
+  EXPECT_EQ(back.learner.max_step, 0.0);
   EXPECT_FALSE(back.learner.relative_step);
   EXPECT_EQ(back.run_id, 123);
   EXPECT_EQ(back.policy.start, c.policy.start);

@@ -42,6 +42,9 @@ struct LearnerConfig {
   // reward 2.2 (weight_perturbation.hpp derives it). Without, per unit of reward (eq. 4.1 as written).
   double learning_rate = heave::learning::kThesisAbsoluteLearningRate * heave::learning::kRelativeStepReferenceReward;
   bool relative_step = true;
+  // One update moves the mean at most this many times the perturbation it ran (weight_perturbation.hpp,
+  // "Step cap"); 0 = no cap, eq. 4.1 as written.
+  double max_step = heave::learning::kDefaultMaxStep;
   // b in eq. 4.1: online (decaying average of past rewards, the thesis' ch. 5), episodic (the
   // unperturbed mean's reward, every other trial) or antithetic (pairs w ± z, b = the partner's reward).
   std::string baseline = "online";
