@@ -2,6 +2,7 @@
 // devices and the firmware core (RigCore in lockstep over an in-process bus) with the learner on
 // top, a full online learning run (thesis ch. 5), a summary and a run directory with plots.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <memory>
@@ -35,7 +36,8 @@ struct DemoOptions {
   double noise = 1.0;
   std::string baseline = "online";
   double sigma = 0.05;
-  std::string prior;  // a model's plant file: start from its optimum (docs/design.md §6.5)
+  double max_step = learning::kDefaultMaxStep;  // learner.max_step: the step cap, 0 = none
+  std::string prior;                            // a model's plant file: start from its optimum (docs/design.md §6.5)
   double prior_trials = learning::kDefaultPriorTrials;
   bool track_optimum = false;  // report flaps to 95 % of the plant's optimum (implied by --prior)
 };
@@ -138,6 +140,8 @@ void run_demo(const DemoOptions& o, int& exit_code) {
     throw UsageError(std::string("--baseline: ") + e.what());
   }
   if (!(o.sigma > 0.0 && o.sigma < 1.0)) throw UsageError("--sigma: expected 0 < sigma < 1 (relative to the knots)");
+  if (!(o.max_step >= 0.0 && std::isfinite(o.max_step)))
+    throw UsageError("--max-step: expected >= 0 perturbations per update (0 = no cap, eq. 4.1 as written)");
   session::LearnConfig cfg;
   cfg.run_id = static_cast<std::int64_t>(o.seed);
   cfg.policy.period_s = wing == sim::Wing::Pitching ? rig_spec::kPitchingPeriod_s : rig_spec::kNominalPeriod_s;
@@ -147,6 +151,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   cfg.learner.seed = o.seed;
   cfg.learner.baseline = o.baseline;
   cfg.learner.sigma = o.sigma;
+  cfg.learner.max_step = o.max_step;
   cfg.stop.max_flaps = o.flaps;
   if (!(o.prior_trials > 0.0)) throw UsageError("--prior-trials: expected > 0 trials (n0 of the weight 1/(1 + n/n0))");
   const DemoPriors priors = solve_priors(o, plant, cfg);
@@ -216,17 +221,18 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   if (ok) dir->mark_finished({s.outcome(), s.progress().flaps});  // as heave learn's (docs/design.md §6.3)
   if (o.json) {
     std::printf(
-        "{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"seed\": %llu, "
+        "{\"wing\": \"%s\", \"start\": \"%s\", \"baseline\": \"%s\", \"sigma\": %g, \"max_step\": %g, "
+        "\"seed\": %llu, "
         "\"flaps\": %lld, \"trials\": %lld, "
         "\"ok\": %s, \"outcome\": \"%s\", \"initial_reward\": %.9g, \"final_reward\": %.9g, "
         "\"final_knots\": [%s], \"distance_to_triangle\": %.6g, \"distance_from_start\": %.6g, "
         "\"start_distance_to_triangle\": %.6g, \"sim_time_s\": %.3f, \"wall_time_s\": %.3f, \"run_dir\": \"%s\", "
         "\"priming_flaps\": %lld%s}\n",
-        wing_name.c_str(), start_name.c_str(), o.baseline.c_str(), o.sigma, static_cast<unsigned long long>(o.seed),
-        static_cast<long long>(s.progress().flaps), static_cast<long long>(s.progress().trials), ok ? "true" : "false",
-        s.outcome().c_str(), r0, rf, knots_text(wf, ", ").c_str(), d_tri, d_start, d0_tri, rig.sim_time_s(), wall_s,
-        dir->path().c_str(), static_cast<long long>(s.progress().priming_flaps),
-        optimum_json(o, priors, tracker).c_str());
+        wing_name.c_str(), start_name.c_str(), o.baseline.c_str(), o.sigma, o.max_step,
+        static_cast<unsigned long long>(o.seed), static_cast<long long>(s.progress().flaps),
+        static_cast<long long>(s.progress().trials), ok ? "true" : "false", s.outcome().c_str(), r0, rf,
+        knots_text(wf, ", ").c_str(), d_tri, d_start, d0_tri, rig.sim_time_s(), wall_s, dir->path().c_str(),
+        static_cast<long long>(s.progress().priming_flaps), optimum_json(o, priors, tracker).c_str());
   } else {
     std::printf(
         "\nsummary (rewards noise-free, z prescribed, steady state)\n"
@@ -268,6 +274,10 @@ void add_demo_command(CLI::App& app, int& exit_code) {
                   "--sigma 0.1, docs/benchmarks.md)")
       ->capture_default_str();
   cmd->add_option("--sigma", o->sigma, "perturbation size per knot (learner.sigma)")->capture_default_str();
+  cmd->add_option("--max-step", o->max_step,
+                  "step cap: one update moves the mean at most this many perturbations (learner.max_step); 0 = "
+                  "none, eq. 4.1 as written")
+      ->capture_default_str();
   cmd->add_option("--prior", o->prior,
                   "a model's plant file (heave sysid's fitted plant): start from its optimum, reshape from its "
                   "gradient and curvature (docs/design.md §6.5); the run's plant stays --plant / --wing");

@@ -30,6 +30,7 @@ const std::vector<Algo>& all_algorithms() {
                                      Algo::WpReshapedShell,
                                      Algo::WpAntitheticShell,
                                      Algo::WpAntitheticReshapedShell,
+                                     Algo::WpCappedReshapedShell,
                                      Algo::Spsa,
                                      Algo::Ars,
                                      Algo::Pgpe,
@@ -54,6 +55,8 @@ std::string algo_name(Algo a) {
       return "wp-antithetic-shell";
     case Algo::WpAntitheticReshapedShell:
       return "wp-antithetic-reshaped-shell";
+    case Algo::WpCappedReshapedShell:
+      return "wp-capped-reshaped-shell";
     case Algo::Spsa:
       return "spsa";
     case Algo::Ars:
@@ -84,7 +87,7 @@ constexpr double kScales[3] = {0.5, 1.0, 2.0};
 bool is_nlopt(Algo a) { return a == Algo::Bobyqa || a == Algo::Sbplx || a == Algo::Cobyla; }
 bool is_wp(Algo a) {
   return a == Algo::WpGaussian || a == Algo::WpShell || a == Algo::WpReshaped || a == Algo::WpReshapedShell ||
-         a == Algo::WpAntitheticShell || a == Algo::WpAntitheticReshapedShell;
+         a == Algo::WpAntitheticShell || a == Algo::WpAntitheticReshapedShell || a == Algo::WpCappedReshapedShell;
 }
 
 // Base values (s = p = 1): the thesis' WP setting, and peers' sizes matched to it (perturbations
@@ -138,8 +141,9 @@ namespace {
 
 std::unique_ptr<learning::peers::AskTellOptimizer> make_peer(const RunSpec& r, const TaskSpec& t);
 
-// WP as the project runs it (Session::learner_config): thesis defaults, online baseline, or the
-// antithetic baseline (learner.baseline = "antithetic") for the wp-antithetic-* rows.
+// WP as the thesis ran it (thesis defaults, eq. 4.1 uncapped), online baseline, or the antithetic
+// baseline (learner.baseline = "antithetic") for the wp-antithetic-* rows; wp-capped-reshaped-shell
+// is heave learn's learner (Session::learner_config): the reshaped shell with its step cap.
 class WpAdapter final : public learning::peers::AskTellOptimizer {
  public:
   WpAdapter(const RunSpec& r, const TaskSpec& t) : wp_(config(r, t)) {}
@@ -168,6 +172,7 @@ class WpAdapter final : public learning::peers::AskTellOptimizer {
                                                                                : SamplerKind::ReshapedShell;
     if (r.algo == Algo::WpAntitheticShell || r.algo == Algo::WpAntitheticReshapedShell)
       c.baseline = learning::BaselineMode::Antithetic;
+    if (r.algo == Algo::WpCappedReshapedShell) c.max_step = learning::kDefaultMaxStep;
     return c;
   }
   learning::WeightPerturbation wp_;

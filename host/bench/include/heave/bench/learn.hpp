@@ -22,6 +22,7 @@ enum class Algo {
   WpReshapedShell,
   WpAntitheticShell,
   WpAntitheticReshapedShell,
+  WpCappedReshapedShell,  // heave learn's learner: reshaped shell with its step cap (max_step)
   Spsa,
   Ars,
   Pgpe,
