@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -71,7 +72,7 @@ struct LearnRun {
 LearnRun learn(const sim::PlantConfig* model, int flaps, std::uint64_t seed, Preset start = Preset::Sine) {
   session::LearnConfig cfg;
   cfg.policy.start = Waveform::preset_params(start);
-  cfg.policy.start_name = start == Preset::Square ? "square" : "sine";
+  cfg.policy.start_name = std::string(preset_name(start));
   cfg.run_id = static_cast<std::int64_t>(seed);
   cfg.learner.seed = seed;
   cfg.stop.max_flaps = flaps;
