@@ -63,6 +63,7 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   fo.progress = o.progress;
   const sysid::FitResult r = sysid::fit(start, data, fo);
   std::printf("%s", sysid::fit_report(r).c_str());
+  std::printf("%s", sysid::reward_report(r).c_str());
   if (r.not_identifiable().size() == r.estimates.size())
     throw UsageError(
         "the runs identify none of the parameters (listed above); nothing written: record an "

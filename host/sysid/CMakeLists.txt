@@ -5,8 +5,10 @@ add_library(heave_sysid
   src/log_data.cpp
   src/model.cpp
   src/fit.cpp
+  src/segment_cost.cpp
   src/residual_stats.cpp
   src/fit_output.cpp
+  src/reward_prediction.cpp
   src/excite.cpp
 )
 target_include_directories(heave_sysid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

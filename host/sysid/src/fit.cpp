@@ -13,6 +13,7 @@
 #include <glog/logging.h>
 
 #include "residual_stats.hpp"
+#include "segment_cost.hpp"
 
 namespace heave::sysid {
 namespace {
@@ -26,80 +27,13 @@ constexpr double kAtBound = 1e-3;       // relative distance from a bound that c
 constexpr std::array<Param, 4> kSpinDownParams = {Param::BaseDrag, Param::BearingViscous, Param::SlipRing,
                                                   Param::SpinDown};
 
-// Each signal's robust scale; the cost functions divide by it.
-struct Scales {
-  double force = 1.0, rate = 1.0, coast = 1.0;  // coast: the wing speed while the plate is at rest
-};
-
-struct Setup {
-  sim::PlantConfig start;
-  std::array<double, kNumParams> scale{};  // x = value / scale
-  const Scales* scales = nullptr;
-  double step = 1e-3;
-  sim::PlantConfig config(const double* const* x) const {
-    sim::PlantConfig c = start;
-    for (int k = 0; k < kNumParams; ++k) set(c, static_cast<Param>(k), x[k][0] * scale[static_cast<std::size_t>(k)]);
-    return c;
-  }
-};
-
-// One segment's residuals, all kNumParams parameters as blocks of size 1 (constant ones are held
-// by the problem, and Ceres asks no Jacobian for them).
-class SegmentCost final : public ceres::CostFunction {
- public:
-  SegmentCost(const SegmentModel& model, const Setup& setup) : model_(model), setup_(setup) {
-    set_num_residuals(model.force_residuals() + model.rate_residuals());
-    for (int k = 0; k < kNumParams; ++k) mutable_parameter_block_sizes()->push_back(1);
-  }
-  bool Evaluate(const double* const* x, double* residuals, double** jacobians) const override {
-    for (int k = 0; k < kNumParams; ++k)
-      if (!std::isfinite(x[k][0])) return false;
-    if (!eval(x, residuals)) return false;  // the model diverged: Ceres shrinks its step
-    if (!jacobians) return true;
-    const int n = num_residuals();
-    std::vector<double> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
-    std::array<double, kNumParams> xs{};
-    std::array<const double*, kNumParams> ptr{};
-    for (int k = 0; k < kNumParams; ++k) {
-      xs[static_cast<std::size_t>(k)] = x[k][0];
-      ptr[static_cast<std::size_t>(k)] = &xs[static_cast<std::size_t>(k)];
-    }
-    for (int k = 0; k < kNumParams; ++k) {
-      if (!jacobians[k]) continue;
-      const auto u = static_cast<std::size_t>(k);
-      const double h = setup_.step * std::max(std::abs(x[k][0]), 1e-2);
-      xs[u] = x[k][0] + h;
-      const bool ok = eval(ptr.data(), hi.data());
-      xs[u] = x[k][0] - h;
-      if (!ok || !eval(ptr.data(), lo.data())) return false;
-      xs[u] = x[k][0];
-      for (int i = 0; i < n; ++i)
-        jacobians[k][i] = (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]) / (2.0 * h);
-    }
-    return true;
-  }
-
-  bool eval(const double* const* x, double* out) const {
-    if (!model_.residuals(setup_.config(x), out)) return false;
-    const int nf = model_.force_residuals(), n = num_residuals();
-    for (int i = 0; i < nf; ++i) out[i] /= setup_.scales->force;
-    const std::vector<char>& coast = model_.rate_at_rest();
-    const Scales& s = *setup_.scales;
-    for (int i = nf; i < n; ++i) out[i] /= coast[static_cast<std::size_t>(i - nf)] ? s.coast : s.rate;
-    return true;
-  }
-
- private:
-  const SegmentModel& model_;
-  const Setup& setup_;
-};
-
 class Fitter {
  public:
   Fitter(const sim::PlantConfig& start, const LogData& data, const FitOptions& o) : o_(o) {
     setup_.start = start;
     setup_.scales = &scales_;
     setup_.step = o.relative_step;
+    setup_.huber_delta = o.huber_delta;
     for (const Segment& s : data.segments) models_.emplace_back(s);
     for (int k = 0; k < kNumParams; ++k) {
       const ParamInfo& pi = info(static_cast<Param>(k));
@@ -168,8 +102,7 @@ class Fitter {
     }
     std::vector<double*> blocks;
     for (double& v : x_) blocks.push_back(&v);
-    for (const SegmentModel& m : models_)
-      problem.AddResidualBlock(new SegmentCost(m, setup_), new ceres::HuberLoss(o_.huber_delta), blocks);
+    for (const SegmentModel& m : models_) problem.AddResidualBlock(new SegmentCost(m, setup_), nullptr, blocks);
     for (int k = 0; k < kNumParams; ++k)
       if (!free_[static_cast<std::size_t>(k)]) problem.SetParameterBlockConstant(&x_[static_cast<std::size_t>(k)]);
     ceres::Solver::Options so;
@@ -199,14 +132,16 @@ class Fitter {
     return true;
   }
 
-  // Columns of the scaled residuals' Jacobian for the free parameters (central differences).
-  Eigen::MatrixXd jacobian() const {
+  // Columns of the scaled residuals' Jacobian for the free parameters (central differences); rows
+  // of the wing speed flagged in `speed_row`.
+  Eigen::MatrixXd jacobian(std::vector<char>* speed_row = nullptr) const {
     std::vector<int> cols;
     for (int k = 0; k < kNumParams; ++k)
       if (free_[static_cast<std::size_t>(k)]) cols.push_back(k);
     Eigen::Index rows = 0;
     for (const SegmentModel& m : models_) rows += m.force_residuals() + m.rate_residuals();
     Eigen::MatrixXd J(rows, static_cast<Eigen::Index>(cols.size()));
+    if (speed_row) speed_row->assign(static_cast<std::size_t>(rows), 0);
     std::array<const double*, kNumParams> ptr{};
     for (int k = 0; k < kNumParams; ++k) ptr[static_cast<std::size_t>(k)] = &x_[static_cast<std::size_t>(k)];
     Eigen::Index row = 0;
@@ -225,6 +160,7 @@ class Fitter {
         for (int i = 0; i < n; ++i)
           J(row + i, static_cast<Eigen::Index>(c)) =
               jac[static_cast<std::size_t>(cols[c])][static_cast<std::size_t>(i)];
+      if (speed_row) std::fill(speed_row->begin() + row + m.force_residuals(), speed_row->begin() + row + n, char{1});
       row += n;
     }
     return J;
@@ -241,7 +177,8 @@ class Fitter {
 
  private:
   std::vector<int> free_columns() const;
-  double variance() const;
+  std::array<double, 2> signal_weights() const;
+  Eigen::MatrixXd sandwich(const Eigen::MatrixXd& bread) const;
   double cost(const Scales& s) const;
   void first_pass_from(bool hold_friction);
   void first_pass(FitResult& out);
@@ -258,7 +195,7 @@ class Fitter {
   std::array<double, kNumParams> x_{};
   std::array<bool, kNumParams> free_{};
   std::array<std::string, kNumParams> dropped_{};
-  double tau_ = 1.0;  // the residuals' integrated autocorrelation time
+  std::array<double, 2> tau_{1.0, 1.0};  // the force's and the wing speed's integrated autocorrelation times
   bool weigh_coast_ = false;
   int iterations_ = 0;
 };
@@ -276,16 +213,31 @@ std::vector<int> Fitter::free_columns() const {
   return cols;
 }
 
-// Residual variance in noise-scale units, times the autocorrelation time (fit.hpp).
-double Fitter::variance() const {
+// Each signal's weight in the standard errors (fit.hpp): its robust residuals' variance in
+// noise-scale units times its own autocorrelation time; the force's, then the wing speed's.
+std::array<double, 2> Fitter::signal_weights() const {
   std::vector<double> f, r, c;
   residuals(f, r, c, nullptr);
-  double s = 0.0;
-  for (double v : f) s += (v / scales_.force) * (v / scales_.force);
-  for (double v : r) s += (v / scales_.rate) * (v / scales_.rate);
-  for (double v : c) s += (v / scales_.coast) * (v / scales_.coast);
-  const auto nfree = static_cast<double>(free_columns().size());
-  return tau_ * s / std::max(1.0, static_cast<double>(f.size() + r.size() + c.size()) - nfree);
+  const double d = o_.huber_delta;
+  const auto sq = [d](double v) { return robust(v, d) * robust(v, d); };
+  double sf = 0.0, sr = 0.0;
+  for (double v : f) sf += sq(v / scales_.force);
+  for (double v : r) sr += sq(v / scales_.rate);
+  for (double v : c) sr += sq(v / scales_.coast);
+  const auto nf = static_cast<double>(f.size()), nr = static_cast<double>(r.size() + c.size());
+  const double dof_share = 1.0 - static_cast<double>(free_columns().size()) / std::max(1.0, nf + nr);
+  return {tau_[0] * sf / std::max(1.0, nf * dof_share), tau_[1] * sr / std::max(1.0, nr * dof_share)};
+}
+
+// The parameters' covariance from the solver's (JᵀJ)⁻¹, `bread`, with each residual weighted by its
+// signal's variance and autocorrelation time: bread · Σ w_s J_sᵀ J_s · bread. One weight for both
+// signals would give w · bread, the usual scaled covariance.
+Eigen::MatrixXd Fitter::sandwich(const Eigen::MatrixXd& bread) const {
+  std::vector<char> speed;
+  Eigen::MatrixXd J = jacobian(&speed);
+  const std::array<double, 2> w = signal_weights();
+  for (Eigen::Index i = 0; i < J.rows(); ++i) J.row(i) *= std::sqrt(w[speed[static_cast<std::size_t>(i)] ? 1 : 0]);
+  return bread * (J.transpose() * J) * bread;
 }
 
 // The robust cost of the residuals at x_ under the scales `s` (Huber, as the solver's).
@@ -351,24 +303,34 @@ void Fitter::first_pass(FitResult& out) {
   for (double& v : r) v /= scales_.rate;
   for (double& v : c) v /= scales_.coast;
   r.insert(r.end(), c.begin(), c.end());
-  tau_ = std::max(integrated_autocorrelation(f), integrated_autocorrelation(r));
-  out.autocorrelation_ticks = tau_;
+  tau_ = {integrated_autocorrelation(f), integrated_autocorrelation(r)};
+  out.autocorrelation_force = tau_[0];
+  out.autocorrelation_rate = tau_[1];
 }
 
 // Sensitivity: the conditional standard error of each free parameter (docs/sysid.md §3).
 void Fitter::screen_sensitivity() {
-  const double s2 = variance();
-  const Eigen::MatrixXd J = jacobian();
+  std::vector<char> speed;
+  const Eigen::MatrixXd J = jacobian(&speed);
+  const std::array<double, 2> w = signal_weights();
   int c = 0;
   for (int k : free_columns()) {
-    const double cond_se = std::sqrt(s2 / std::max(J.col(c++).squaredNorm(), 1e-300));
+    double jj = 0.0, meat = 0.0;  // the sandwich of one column (every other parameter held)
+    for (Eigen::Index i = 0; i < J.rows(); ++i) {
+      const double a = J(i, c) * J(i, c);
+      jj += a;
+      meat += w[speed[static_cast<std::size_t>(i)] ? 1 : 0] * a;
+    }
+    ++c;
+    const double cond_se = std::sqrt(meat) / std::max(jj, 1e-300);
     if (cond_se > o_.max_conditional_rel_se)
       drop(static_cast<Param>(k), "sensitivity too low: its standard error with every other parameter held is " +
                                       pct(cond_se) + " (threshold " + pct(o_.max_conditional_rel_se) + ")");
   }
 }
 
-// One identifiability check after a solve: the parameter it drops, or none.
+// One identifiability check after a solve (`cov`: the sandwich, when of full rank): the parameter it
+// drops, or none.
 bool Fitter::drop_one(bool full_rank, const Eigen::MatrixXd& cov) {
   const std::vector<int> cols = free_columns();
   if (!full_rank) {
@@ -390,12 +352,11 @@ bool Fitter::drop_one(bool full_rank, const Eigen::MatrixXd& cov) {
       return true;
     }
   }
-  const double s2 = variance();
   Eigen::Index worst = -1;
   double worst_se = o_.max_relative_se;
   for (Eigen::Index c = 0; c < cov.rows(); ++c) {
     const double se =
-        std::sqrt(std::max(cov(c, c), 0.0) * s2) / x_[static_cast<std::size_t>(cols[static_cast<std::size_t>(c)])];
+        std::sqrt(std::max(cov(c, c), 0.0)) / x_[static_cast<std::size_t>(cols[static_cast<std::size_t>(c)])];
     if (se > worst_se) {
       worst_se = se;
       worst = c;
@@ -413,9 +374,8 @@ Eigen::MatrixXd Fitter::refine() {
   for (int round = 0; round <= kNumParams; ++round) {
     if (free_columns().empty()) break;
     const bool full_rank = solve(cov, iterations_);
-    if (drop_one(full_rank, cov)) continue;
-    cov *= variance();
-    break;
+    if (full_rank) cov = sandwich(cov);
+    if (!drop_one(full_rank, cov)) break;
   }
   return cov;
 }
@@ -423,16 +383,23 @@ Eigen::MatrixXd Fitter::refine() {
 void Fitter::collect(const Eigen::MatrixXd& cov, FitResult& out) const {
   const std::vector<int> cols = free_columns();
   out.fitted = setup_.start;
-  for (Param p : o_.params) {
+  const auto col = [&cols](Param p) {
+    return static_cast<Eigen::Index>(std::find(cols.begin(), cols.end(), static_cast<int>(p)) - cols.begin());
+  };
+  const auto n = static_cast<Eigen::Index>(o_.params.size());
+  out.covariance = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Param p = o_.params[static_cast<std::size_t>(i)];
     const auto u = static_cast<std::size_t>(p);
     Estimate e{p, get(setup_.start, p), x_[u] * setup_.scale[u], kNaN, free_[u], dropped_[u]};
-    if (e.identifiable) {
-      const auto c = static_cast<Eigen::Index>(std::find(cols.begin(), cols.end(), static_cast<int>(p)) - cols.begin());
-      e.se = std::sqrt(std::max(cov(c, c), 0.0)) * setup_.scale[u];
-      set(out.fitted, p, e.value);
-    } else {
-      e.value = e.start;
+    e.value = e.identifiable ? e.value : e.start;
+    if (e.identifiable) set(out.fitted, p, e.value);
+    for (Eigen::Index j = 0; j < n && e.identifiable; ++j) {
+      const Param q = o_.params[static_cast<std::size_t>(j)];
+      const auto v = static_cast<std::size_t>(q);
+      if (free_[v]) out.covariance(i, j) = cov(col(p), col(q)) * setup_.scale[u] * setup_.scale[v];
     }
+    if (e.identifiable) e.se = std::sqrt(std::max(out.covariance(i, i), 0.0));
     out.estimates.push_back(e);
   }
   for (std::size_t a = 0; a < cols.size(); ++a)

@@ -8,7 +8,9 @@
 #include <map>
 #include <sstream>
 
+#include "heave/common/rig_spec.hpp"
 #include "heave/sim/plant_file.hpp"
+#include "heave/sysid/reward_prediction.hpp"
 
 namespace heave::sysid {
 namespace {
@@ -96,9 +98,9 @@ std::string fit_report(const FitResult& r) {
   o << b;
   std::snprintf(b, sizeof b,
                 "misfit: force %.4g -> %.4g N rms, wing speed %.4g -> %.4g rad/s rms; %d residuals, "
-                "autocorrelation %.1f samples; %d iterations, %.1f s\n",
+                "autocorrelation %.1f (force) and %.1f (wing speed) samples; %d iterations, %.1f s\n",
                 r.start_rms_force_N, r.rms_force_N, r.start_rms_rate_radps, r.rms_rate_radps, r.residuals,
-                r.autocorrelation_ticks, r.iterations, r.seconds);
+                r.autocorrelation_force, r.autocorrelation_rate, r.iterations, r.seconds);
   o << b;
   std::snprintf(b, sizeof b,
                 "first pass: cost %.6g from START, %.6g with the spin-down's parameters held first; kept the %s; noise "
@@ -106,6 +108,8 @@ std::string fit_report(const FitResult& r) {
                 r.start_costs[0], r.start_costs[1], r.start_kept == 1 ? "second" : "first", r.force_scale_N,
                 r.rate_scale_radps, r.coast_scale_radps);
   o << b;
+  o << "standard errors: the output-error fit's (the sensors' noise, the misfit's autocorrelation); the plant's "
+       "turbulence and another minimum of the fit are not in them (docs/sysid.md §3, §6)\n";
   for (const Correlation& c : r.correlated) {
     std::snprintf(b, sizeof b,
                   "warning: %s and %s are correlated (r = %+.3f): the data tell mostly their combination\n",
@@ -118,6 +122,21 @@ std::string fit_report(const FitResult& r) {
   if (!missing.empty() || !r.noise_identifiable)
     o << "warning: the log does not identify every parameter; record one that does with `heave excite` "
          "(varied waveforms and a spin-down at rest, docs/sysid.md §4)\n";
+  return o.str();
+}
+
+std::string reward_report(const FitResult& r) {
+  std::ostringstream o;
+  o << "rewards of the fitted model, noise-free, +- standard error (docs/sysid.md §3):\n";
+  char b[256];
+  for (Preset preset : {Preset::Sine, Preset::Square, Preset::Triangle}) {
+    const Waveform w = Waveform::from_preset(preset, rig_spec::kNominalPeriod_s, rig_spec::kNominalAmplitude_m);
+    const RewardPrediction p = predict_reward(r, w);
+    std::snprintf(b, sizeof b, "  %-8s %8.4f +- %-8.3g%s\n", std::string(preset_name(preset)).c_str(), p.reward, p.se,
+                  p.smooth ? "" : "  (not smooth within 2 % of the estimates: the standard error means little)");
+    o << b;
+  }
+  o << "  (the errors of parameters kept at START are not in these, nor the plant's turbulence: docs/sysid.md §5)\n";
   return o.str();
 }
 

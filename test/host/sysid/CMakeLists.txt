@@ -8,3 +8,4 @@ add_test(NAME sysid.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sysid_cli_test.sh $<
                                 ${PROJECT_SOURCE_DIR}/sim/plants/rigid.toml ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(sysid.cli PROPERTIES LABELS "cli;fit" TIMEOUT 120)  # fit: a whole Ceres fit, not under ASan
 heave_add_test(NAME sysid_log_data_test SOURCES log_data_test.cpp LIBS heave_sysid LABELS unit)
+heave_add_test(NAME sysid_reward_prediction_test SOURCES reward_prediction_test.cpp LIBS heave_sysid LABELS unit)

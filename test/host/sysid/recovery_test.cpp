@@ -20,6 +20,7 @@
 #include "heave/sysid/fit.hpp"
 #include "heave/sysid/fit_output.hpp"
 #include "heave/sysid/log_data.hpp"
+#include "heave/sysid/reward_prediction.hpp"
 
 #include "perturbed_plant.hpp"
 
@@ -64,8 +65,9 @@ void check_recovery(std::uint64_t seed) {
   int identified = 0;
   for (const Estimate& e : r.estimates) {
     const double t = get(truth, e.param);
-    std::printf("  %-24s truth %.6g  estimate %.6g  (%+.1f %%)\n", std::string(info(e.param).key).c_str(), t, e.value,
-                100.0 * (e.value / t - 1.0));
+    std::printf("  %-24s truth %.6g  estimate %.6g +- %.3g (%+.1f %%, %+.1f SE)\n",
+                std::string(info(e.param).key).c_str(), t, e.value, e.se, 100.0 * (e.value / t - 1.0),
+                (e.value - t) / e.se);
     if (!e.identifiable) {
       EXPECT_EQ(e.value, e.start) << info(e.param).key << " is kept at START when not identifiable";
       continue;
@@ -81,9 +83,14 @@ void check_recovery(std::uint64_t seed) {
   EXPECT_TRUE(noise_err <= kEstimateTolerance * truth.load_cell_noise_N || noise_err <= kStandardErrors * r.noise_se_N)
       << "noise " << r.noise_N << " +- " << r.noise_se_N << ", truth " << truth.load_cell_noise_N;
   for (const Waveform& w : held_out_waveforms()) {
-    const double rt = sim::steady_reward(truth, w), rf = sim::steady_reward(r.fitted, w);
-    std::printf("  reward: truth %.5g fitted %.5g (%+.2f %%)\n", rt, rf, 100.0 * (rf / rt - 1.0));
-    EXPECT_NEAR(rf, rt, kRewardTolerance * std::abs(rt));
+    const double rt = sim::steady_reward(truth, w);
+    const RewardPrediction p = predict_reward(r, w);
+    std::printf("  reward: truth %.5g fitted %.5g +- %.3g (%+.2f %%, %+.1f SE); elasticities", rt, p.reward, p.se,
+                100.0 * (p.reward / rt - 1.0), (p.reward - rt) / p.se);
+    for (double el : p.elasticity) std::printf(" %+.2f", el);
+    if (!p.smooth) std::printf("; not smooth within 2 %% steps");
+    std::printf("\n");
+    EXPECT_NEAR(p.reward, rt, kRewardTolerance * std::abs(rt));
   }
 }
 

@@ -1,13 +1,14 @@
 // The fit (docs/sysid.md §3): Ceres' Levenberg-Marquardt over the parameters of model.hpp, each
 // scaled by its START value, inside its physical bounds; residuals = measured minus predicted,
-// divided by each signal's robust noise scale, under a Huber loss; derivatives by central
+// divided by each signal's robust noise scale, under a Huber loss on each residual; derivatives by central
 // differences of whole segment simulations (the plant has no analytic Jacobian). The wing speed
 // while the plate rests (the spin-down) has a noise scale of its own, and the first pass starts
 // twice — from START, and with the spin-down's parameters held in a first solve — keeping the
 // lower robust cost (docs/sysid.md §1, §3).
 //
-// Standard errors come from ceres::Covariance, scaled by the residuals' variance and by their
-// integrated autocorrelation time (turbulence makes neighbouring samples far from independent).
+// Standard errors come from ceres::Covariance, each signal's residuals (the force, the wing speed)
+// weighted by their variance and by their own integrated autocorrelation time (turbulence makes
+// neighbouring samples far from independent, and over longer in the wing speed than in the force).
 // A parameter is not identifiable — reported so, and kept at its START value — when
 //  - its conditional standard error (every other parameter held) exceeds max_conditional_rel_se
 //    of its value: the data barely feel it;
@@ -22,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "heave/sim/plant.hpp"
 #include "heave/sysid/log_data.hpp"
 #include "heave/sysid/model.hpp"
@@ -31,7 +34,7 @@ namespace heave::sysid {
 struct FitOptions {
   std::vector<Param> params = {Param::BaseDrag,       Param::SeparatedLift, Param::SeparatedDrag, Param::AddedMass,
                                Param::BearingViscous, Param::SlipRing,      Param::WakeDecay,     Param::SpinDown};
-  int max_iterations = 15;               // per solve
+  int max_iterations = 60;               // per solve: enough to converge (docs/sysid.md §6)
   double huber_delta = 2.0;              // in units of each signal's noise scale
   bool weigh_coast = true;               // the coasting wing's speed by its own noise scale (docs/sysid.md §1)
   double max_conditional_rel_se = 0.05;  // sensitivity threshold (relative standard error, others held)
@@ -58,6 +61,9 @@ struct FitResult {
   sim::PlantConfig fitted;              // START with the identifiable estimates and the noise level
   std::vector<Estimate> estimates;      // in FitOptions::params' order
   std::vector<Correlation> correlated;  // |r| > correlation_warning
+  // The estimates' covariance in plant-file units, indexed as `estimates`: the standard errors'
+  // (se_i = sqrt(covariance(i, i))); rows and columns of a parameter kept at START are 0.
+  Eigen::MatrixXd covariance;
   // The load-cell noise (rms at the log's noise level) from the force residual's tick-to-tick
   // differences while the plate is at rest; not identifiable without kMinRestTicks of rest.
   double noise_N = 0.0, noise_se_N = 0.0;
@@ -69,7 +75,8 @@ struct FitResult {
   // The first pass' two starts (docs/sysid.md §3): their robust costs under common scales, and the one kept.
   std::array<double, 2> start_costs{};
   int start_kept = 0;
-  double autocorrelation_ticks = 1.0;  // integrated autocorrelation time of the residuals [residual samples]
+  // Integrated autocorrelation times of the force's and the wing speed's residuals [residual samples].
+  double autocorrelation_force = 1.0, autocorrelation_rate = 1.0;
   int residuals = 0, iterations = 0;
   double seconds = 0.0;
   std::vector<Param> not_identifiable() const;

@@ -24,6 +24,10 @@ std::string fitted_plant_text(std::string_view start_text, const FitResult& resu
 // warnings and the misfit, as `heave sysid` prints them.
 std::string fit_report(const FitResult& result);
 
+// The fitted model's noise-free reward of the three presets at the nominal period and amplitude,
+// each with its standard error (predict_reward), as `heave sysid` prints them.
+std::string reward_report(const FitResult& result);
+
 // measured vs predicted load-cell force and wing speed over `seconds` of the first segment, from
 // its `from_s`: a PNG by gnuplot, with its .dat and .gp beside it (`gnuplot NAME.gp` in that
 // directory re-makes it). OutputError when gnuplot is missing or fails.
