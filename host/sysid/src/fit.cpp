@@ -34,6 +34,7 @@ class Fitter {
     setup_.scales = &scales_;
     setup_.step = o.relative_step;
     setup_.huber_delta = o.huber_delta;
+    setup_.threads = o.threads;
     for (const Segment& s : data.segments) models_.emplace_back(s);
     for (int k = 0; k < kNumParams; ++k) {
       const ParamInfo& pi = info(static_cast<Param>(k));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <thread>
 
 namespace heave::sysid {
 
@@ -28,26 +29,40 @@ bool SegmentCost::Evaluate(const double* const* x, double* residuals, double** j
     if (!std::isfinite(x[k][0])) return false;
   if (!eval(x, residuals)) return false;  // the model diverged: Ceres shrinks its step
   if (!jacobians) return true;
+  std::vector<int> columns;
+  for (int k = 0; k < kNumParams; ++k)
+    if (jacobians[k]) columns.push_back(k);
+  // A column is two simulations of the whole segment: the columns are split over the threads.
+  const int threads = std::clamp(setup_.threads, 1, std::max(1, static_cast<int>(columns.size())));
+  std::vector<char> ok(static_cast<std::size_t>(threads), 1);
+  const auto work = [&](int t) {
+    for (std::size_t c = static_cast<std::size_t>(t); c < columns.size(); c += static_cast<std::size_t>(threads))
+      if (!difference(x, columns[c], jacobians[columns[c]])) ok[static_cast<std::size_t>(t)] = 0;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& th : pool) th.join();
+  return std::all_of(ok.begin(), ok.end(), [](char v) { return v != 0; });
+}
+
+bool SegmentCost::difference(const double* const* x, int k, double* column) const {
   const int n = num_residuals();
   std::vector<double> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
   std::array<double, kNumParams> xs{};
   std::array<const double*, kNumParams> ptr{};
-  for (int k = 0; k < kNumParams; ++k) {
-    xs[static_cast<std::size_t>(k)] = x[k][0];
-    ptr[static_cast<std::size_t>(k)] = &xs[static_cast<std::size_t>(k)];
+  for (int j = 0; j < kNumParams; ++j) {
+    xs[static_cast<std::size_t>(j)] = x[j][0];
+    ptr[static_cast<std::size_t>(j)] = &xs[static_cast<std::size_t>(j)];
   }
-  for (int k = 0; k < kNumParams; ++k) {
-    if (!jacobians[k]) continue;
-    const auto u = static_cast<std::size_t>(k);
-    const double h = setup_.step * std::max(std::abs(x[k][0]), 1e-2);
-    xs[u] = x[k][0] + h;
-    const bool ok = eval(ptr.data(), hi.data());
-    xs[u] = x[k][0] - h;
-    if (!ok || !eval(ptr.data(), lo.data())) return false;
-    xs[u] = x[k][0];
-    for (int i = 0; i < n; ++i)
-      jacobians[k][i] = (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]) / (2.0 * h);
-  }
+  const auto u = static_cast<std::size_t>(k);
+  const double h = setup_.step * std::max(std::abs(x[k][0]), 1e-2);
+  xs[u] = x[k][0] + h;
+  if (!eval(ptr.data(), hi.data())) return false;
+  xs[u] = x[k][0] - h;
+  if (!eval(ptr.data(), lo.data())) return false;
+  for (int i = 0; i < n; ++i)
+    column[i] = (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]) / (2.0 * h);
   return true;
 }
 

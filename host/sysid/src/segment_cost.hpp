@@ -29,6 +29,7 @@ struct Setup {
   const Scales* scales = nullptr;
   double step = 1e-3;  // of a central difference, relative to x
   double huber_delta = 2.0;
+  int threads = 1;  // for a Jacobian's columns
   sim::PlantConfig config(const double* const* x) const;
 };
 
@@ -42,6 +43,9 @@ class SegmentCost final : public ceres::CostFunction {
   bool eval(const double* const* x, double* out) const;
 
  private:
+  // Column k of the Jacobian by central differences; false when the model diverges.
+  bool difference(const double* const* x, int k, double* column) const;
+
   const SegmentModel& model_;
   const Setup& setup_;
 };

@@ -41,7 +41,7 @@ struct FitOptions {
   double max_relative_se = 0.5;          // beyond: 2 standard errors exceed the value itself
   double correlation_warning = 0.9;
   double relative_step = 1e-2;  // central differences (the wake's bins make finer steps rough)
-  int threads = 2;              // segments evaluated in parallel
+  int threads = 2;              // segments, and a segment's Jacobian columns, evaluated in parallel
   bool progress = false;        // Ceres' per-iteration lines on stdout
 };
 
