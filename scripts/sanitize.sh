@@ -23,9 +23,10 @@ asan_labels='unit|integration|physics|cli'
 asan_skip_labels='learning|fit'
 # The TSan subset: the LCM thread (LcmLink), the 1 kHz loop with its device thread, the lock-free
 # queues and triple buffer between them, the candump recorder (its ring and writer thread), and
-# heave-rig + heave-sim as processes (built with TSan).
-tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test canopen_candump_test heave-rig heave-sim)
-tsan_tests='^(SpscQueue|Wakeup|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses|Candump)\.'
+# heave-rig + heave-sim as processes (built with TSan), and the fit's Jacobian columns differenced on
+# two threads (SegmentCost).
+tsan_targets=(spsc_queue_test control_loop_test lcm_link_test signed_link_test rig_sim_e2e_test canopen_candump_test sysid_segment_cost_test heave-rig heave-sim)
+tsan_tests='^(SpscQueue|Wakeup|TripleBuffer|ControlLoop|LatencyHistogram|LcmLink[A-Za-z]*|SignedLink|UnsignedLink|RigSimProcesses|Candump|SegmentCost)\.'
 
 check_reports() {
   local dir=$1

@@ -12,8 +12,9 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "heave/sysid/segment_cost.hpp"
+
 #include "residual_stats.hpp"
-#include "segment_cost.hpp"
 
 namespace heave::sysid {
 namespace {

@@ -1,5 +1,5 @@
 // The fit's cost function (segment_cost.hpp).
-#include "segment_cost.hpp"
+#include "heave/sysid/segment_cost.hpp"
 
 #include <algorithm>
 #include <cmath>

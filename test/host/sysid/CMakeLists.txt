@@ -9,3 +9,4 @@ add_test(NAME sysid.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sysid_cli_test.sh $<
 set_tests_properties(sysid.cli PROPERTIES LABELS "cli;fit" TIMEOUT 120)  # fit: a whole Ceres fit, not under ASan
 heave_add_test(NAME sysid_log_data_test SOURCES log_data_test.cpp LIBS heave_sysid LABELS unit)
 heave_add_test(NAME sysid_reward_prediction_test SOURCES reward_prediction_test.cpp LIBS heave_sysid LABELS unit)
+heave_add_test(NAME sysid_segment_cost_test SOURCES segment_cost_test.cpp LIBS heave_sysid LABELS unit)
