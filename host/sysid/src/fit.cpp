@@ -221,11 +221,10 @@ std::array<double, 2> Fitter::signal_weights() const {
   std::vector<double> f, r, c;
   residuals(f, r, c, nullptr);
   const double d = o_.huber_delta;
-  const auto sq = [d](double v) { return robust(v, d) * robust(v, d); };
   double sf = 0.0, sr = 0.0;
-  for (double v : f) sf += sq(v / scales_.force);
-  for (double v : r) sr += sq(v / scales_.rate);
-  for (double v : c) sr += sq(v / scales_.coast);
+  for (double v : f) sf += huber_rho(v / scales_.force, d);
+  for (double v : r) sr += huber_rho(v / scales_.rate, d);
+  for (double v : c) sr += huber_rho(v / scales_.coast, d);
   const auto nf = static_cast<double>(f.size()), nr = static_cast<double>(r.size() + c.size());
   const double dof_share = 1.0 - static_cast<double>(free_columns().size()) / std::max(1.0, nf + nr);
   return {tau_[0] * sf / std::max(1.0, nf * dof_share), tau_[1] * sr / std::max(1.0, nr * dof_share)};
@@ -247,11 +246,10 @@ double Fitter::cost(const Scales& s) const {
   std::vector<double> f, r, c;
   residuals(f, r, c, nullptr);
   const double d = o_.huber_delta;
-  const auto rho = [d](double v) { return std::abs(v) <= d ? v * v : 2.0 * d * std::abs(v) - d * d; };
   double sum = 0.0;
-  for (double v : f) sum += rho(v / s.force);
-  for (double v : r) sum += rho(v / s.rate);
-  for (double v : c) sum += rho(v / s.coast);
+  for (double v : f) sum += huber_rho(v / s.force, d);
+  for (double v : r) sum += huber_rho(v / s.rate, d);
+  for (double v : c) sum += huber_rho(v / s.coast, d);
   return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
 }
 

@@ -13,6 +13,11 @@ double robust(double r, double delta) {
   return a <= delta ? r : std::copysign(std::sqrt(2.0 * delta * a - delta * delta), r);
 }
 
+double huber_rho(double r, double delta) {
+  const double a = std::abs(r);
+  return a <= delta ? r * r : 2.0 * delta * a - delta * delta;
+}
+
 sim::PlantConfig Setup::config(const double* const* x) const {
   sim::PlantConfig c = start;
   for (int k = 0; k < kNumParams; ++k) set(c, static_cast<Param>(k), x[k][0] * scale[static_cast<std::size_t>(k)]);

@@ -17,6 +17,8 @@ namespace heave::sysid {
 // whole residual block, and a block here is a whole segment of thousands of residuals (its
 // simulation yields them all at once), so the loss is applied to each residual before Ceres sees it.
 double robust(double r, double delta);
+// Huber's ρ(r) itself: robust(r, delta)², the cost one residual adds.
+double huber_rho(double r, double delta);
 
 // Each signal's robust scale; the cost functions divide by it.
 struct Scales {
