@@ -1,5 +1,7 @@
 // heave sysid: fit the plant's physical parameters to a tank from its runs' 1 kHz raw samples
 // (docs/sysid.md). Flags, then heave/sysid's load_runs, fit and outputs.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +9,7 @@
 #include <sstream>
 
 #include "heave/sim/plant_file.hpp"
+#include "heave/sysid/bootstrap.hpp"
 #include "heave/sysid/fit.hpp"
 #include "heave/sysid/fit_output.hpp"
 #include "heave/sysid/log_data.hpp"
@@ -22,6 +25,7 @@ struct SysidOptions {
   std::vector<std::string> runs;
   std::string plant, out, plot;
   bool no_plot = false, progress = false, simulated_plant = false;
+  int bootstrap = 0;  // replicas; 0 = the output-error standard errors
 };
 
 std::string read_text(const std::string& path) {
@@ -32,7 +36,37 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+// The parametric bootstrap's standard errors in place of the output-error fit's (bootstrap.hpp).
+void bootstrap_errors(const SysidOptions& o, const sim::PlantConfig& start, const sysid::FitOptions& fo,
+                      sysid::FitResult& r) {
+  std::printf("heave sysid: bootstrap, %d replicas of the runs on the fitted plant, each refitted from %s\n",
+              o.bootstrap, o.plant.c_str());
+  std::fflush(stdout);
+  sysid::BootstrapOptions bo;
+  bo.replicas = o.bootstrap;
+  bo.scratch = fs::temp_directory_path() / ("heave_sysid_bootstrap_" + std::to_string(::getpid()));
+  struct Removed {  // the replicas' directories go however the bootstrap ends
+    fs::path dir;
+    ~Removed() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } scratch{bo.scratch};
+  sysid::BootstrapResult b;
+  try {
+    b = sysid::bootstrap(r, start, std::vector<fs::path>(o.runs.begin(), o.runs.end()), {o.simulated_plant}, fo, bo);
+  } catch (const sysid::DataError& e) {
+    throw UsageError(std::string("--bootstrap: ") + e.what());
+  }
+  sysid::apply_bootstrap(b, r);
+  std::printf("heave sysid: bootstrap done in %.1f s\n", b.seconds);
+}
+
 void run_sysid(const SysidOptions& o, int& exit_code) {
+  if (o.bootstrap == 1)
+    throw UsageError(
+        "--bootstrap 1: one replica has no spread; give 0 (no bootstrap) or at least 2 (the recovery "
+        "test uses 8)");
   const std::string start_text = read_text(o.plant);
   sim::PlantConfig start;
   try {
@@ -61,7 +95,8 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   std::fflush(stdout);
   sysid::FitOptions fo;
   fo.progress = o.progress;
-  const sysid::FitResult r = sysid::fit(start, data, fo);
+  sysid::FitResult r = sysid::fit(start, data, fo);
+  if (o.bootstrap > 0) bootstrap_errors(o, start, fo, r);
   std::printf("%s", sysid::fit_report(r).c_str());
   std::printf("%s", sysid::reward_report(r).c_str());
   if (r.not_identifiable().size() == r.estimates.size())
@@ -97,6 +132,10 @@ void add_sysid_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--plot", o->plot, "PNG of measured vs predicted force and wing speed (default: OUT_fit.png)");
   cmd->add_flag("--no-plot", o->no_plot, "no PNG");
   cmd->add_flag("--progress", o->progress, "Ceres' iterations on stdout");
+  cmd->add_option("--bootstrap", o->bootstrap,
+                  "standard errors from N replicas of the runs on the fitted plant, each refitted (turbulence and "
+                  "the fit's other minima in them; about N fits' time; docs/sysid.md §3)")
+      ->check(CLI::Range(0, 1000));
   cmd->add_flag("--simulated-plant", o->simulated_plant,
                 "the runs drove heave-sim, whose plant steps one tick per SYNC: a tick the rig ran late is "
                 "kept, not split at (docs/sysid.md §2)");

@@ -9,6 +9,7 @@ add_library(heave_sysid
   src/residual_stats.cpp
   src/fit_output.cpp
   src/reward_prediction.cpp
+  src/bootstrap.cpp
   src/excite.cpp
 )
 target_include_directories(heave_sysid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

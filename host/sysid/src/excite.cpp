@@ -38,29 +38,34 @@ session::LearnConfig excite_config(const ExciteOptions& o, sim::Wing wing) {
   return c;
 }
 
-ExciteResult excite_in_process(const sim::PlantConfig& plant, const std::filesystem::path& out, const ExciteOptions& o,
+ExciteResult replay_in_process(const session::LearnConfig& cfg, const sim::PlantConfig& plant,
+                               const std::filesystem::path& out, std::uint64_t rig_seed, double after_finish_s,
                                double noise_level) {
-  const session::LearnConfig cfg = excite_config(o, plant.wing);
   auto dir = session::RunDirectory::create(out, cfg);
   dir->set_durable(false);
-  dir->note(std::string("plant: wing ") + std::string(sim::wing_name(plant.wing)) +
-            "; heave excite: the rig is in-process, no LCM");
+  dir->note(std::string("plant: wing ") + std::string(sim::wing_name(plant.wing)) + "; the rig is in-process, no LCM");
   simrig::SessionRigOptions ro;
   ro.wing = plant.wing;
   ro.plant = plant;
-  ro.seed = o.seed;
+  ro.seed = rig_seed;
   ro.noise_level = noise_level;
-  ro.after_finish_s = o.spin_down_s;
+  ro.after_finish_s = after_finish_s;
   simrig::SessionRig rig(ro);
   session::Session s(cfg, dir.get(), rig, nullptr);
-  const bool in_time = rig.run(s, cfg.policy.period_s * (3.0 * (o.flaps + o.priming_flaps) + 200.0));
+  const std::int64_t flaps = cfg.stop.max_flaps + cfg.priming.max_flaps;
+  const bool in_time = rig.run(s, cfg.policy.period_s * (3.0 * static_cast<double>(flaps) + 200.0));
   ExciteResult r;
   r.ok = in_time && s.phase() == session::Session::Phase::Done;
-  r.outcome = in_time ? s.outcome() : "the excitation did not finish in its simulated time";
+  r.outcome = in_time ? s.outcome() : "the run did not finish in its simulated time";
   r.flaps = s.progress().flaps;
   r.sim_time_s = rig.sim_time_s();
   if (r.ok) dir->mark_finished({r.outcome, r.flaps});
   return r;
+}
+
+ExciteResult excite_in_process(const sim::PlantConfig& plant, const std::filesystem::path& out, const ExciteOptions& o,
+                               double noise_level) {
+  return replay_in_process(excite_config(o, plant.wing), plant, out, o.seed, o.spin_down_s, noise_level);
 }
 
 }  // namespace heave::sysid

@@ -82,7 +82,11 @@ std::string fit_report(const FitResult& r) {
   for (const Estimate& e : r.estimates) {
     const ParamInfo& pi = info(e.param);
     const std::string name = std::string(pi.table) + "." + std::string(pi.key);
-    if (e.identifiable)
+    if (e.identifiable && r.bootstrap_replicas > 0)
+      std::snprintf(b, sizeof b, "  %-36s %12.6g +- %-10.3g (start %g, %+.1f %%; output-error SE %.3g, bias %+.3g)\n",
+                    name.c_str(), e.value, e.se, e.start, 100.0 * (e.value / e.start - 1.0), e.output_error_se,
+                    e.bootstrap_bias);
+    else if (e.identifiable)
       std::snprintf(b, sizeof b, "  %-36s %12.6g +- %-10.3g (start %g, %+.1f %%)\n", name.c_str(), e.value, e.se,
                     e.start, 100.0 * (e.value / e.start - 1.0));
     else
@@ -108,8 +112,14 @@ std::string fit_report(const FitResult& r) {
                 r.start_costs[0], r.start_costs[1], r.start_kept == 1 ? "second" : "first", r.force_scale_N,
                 r.rate_scale_radps, r.coast_scale_radps);
   o << b;
-  o << "standard errors: the output-error fit's (the sensors' noise, the misfit's autocorrelation); the plant's "
-       "turbulence and another minimum of the fit are not in them (docs/sysid.md §3, §6)\n";
+  if (r.bootstrap_replicas > 0)
+    o << "standard errors: a parametric bootstrap's, " << r.bootstrap_replicas
+      << " replicas of the runs on the fitted plant refitted from START (the rms of replica - fitted: turbulence, "
+         "noise and the fit's other minima; bias = their mean - fitted; docs/sysid.md §3)\n";
+  else
+    o << "standard errors: the output-error fit's (the sensors' noise, the misfit's autocorrelation); the plant's "
+         "turbulence and another minimum of the fit are not in them (docs/sysid.md §3, §6; heave sysid "
+         "--bootstrap N puts them in)\n";
   for (const Correlation& c : r.correlated) {
     std::snprintf(b, sizeof b,
                   "warning: %s and %s are correlated (r = %+.3f): the data tell mostly their combination\n",
@@ -136,7 +146,11 @@ std::string reward_report(const FitResult& r) {
                   p.smooth ? "" : "  (not smooth within 2 % of the estimates: the standard error means little)");
     o << b;
   }
-  o << "  (the errors of parameters kept at START are not in these, nor the plant's turbulence: docs/sysid.md §5)\n";
+  if (r.bootstrap_replicas > 0)
+    o << "  (from the bootstrap's covariance; the errors of parameters kept at START are not in these: docs/sysid.md "
+         "§3)\n";
+  else
+    o << "  (the errors of parameters kept at START are not in these, nor the plant's turbulence: docs/sysid.md §5)\n";
   return o.str();
 }
 

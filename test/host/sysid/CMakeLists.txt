@@ -1,4 +1,5 @@
-# heave_sysid's units (docs/sysid.md). The recovery test on three perturbed plants (70-100 s with -j2) is
+# heave_sysid's units (docs/sysid.md). The recovery test on three perturbed plants (a fit and an 8-replica
+# bootstrap each: 7.4 min with -j2) is
 # labelled `sysid` only, and the ci test preset leaves it out while it fails (docs/sysid.md §6: run it
 # with ctest -L sysid); the model, the log reading and the CLI (an excitation and a fit, 5 s) run
 # with the unit and cli tests.
@@ -10,3 +11,5 @@ set_tests_properties(sysid.cli PROPERTIES LABELS "cli;fit" TIMEOUT 120)  # fit: 
 heave_add_test(NAME sysid_log_data_test SOURCES log_data_test.cpp LIBS heave_sysid LABELS unit)
 heave_add_test(NAME sysid_reward_prediction_test SOURCES reward_prediction_test.cpp LIBS heave_sysid LABELS unit)
 heave_add_test(NAME sysid_segment_cost_test SOURCES segment_cost_test.cpp LIBS heave_sysid LABELS unit)
+# fit: three short Ceres fits, not under ASan (scripts/sanitize.sh).
+heave_add_test(NAME sysid_bootstrap_test SOURCES bootstrap_test.cpp LIBS heave_sysid LABELS unit fit)

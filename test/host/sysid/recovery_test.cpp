@@ -1,6 +1,8 @@
 // Recovery (docs/sysid.md §3): three seeded plants whose fitted parameters are perturbed 20-50 %
 // away from sim/plants/rigid.toml (each by a factor the fit never sees) run `heave excite`'s
-// excitation in-process at noise level 1; the fit starts from the shipped rigid plant. Every
+// excitation in-process at noise level 1; the fit starts from the shipped rigid plant, and its
+// standard errors are a closed-loop bootstrap's (bootstrap.hpp: the turbulence and the fit's other
+// minima in them, which the output-error ones leave out). Every
 // identifiable estimate must lie within 10 % or within 2 standard errors of the truth, the noise
 // level too, and the fitted model must predict the noise-free reward (steady_reward) of 5
 // waveforms the fit never saw within 3 % of the true plant's.
@@ -16,6 +18,7 @@
 
 #include "heave/sim/plant_file.hpp"
 #include "heave/sim/prescribed_run.hpp"
+#include "heave/sysid/bootstrap.hpp"
 #include "heave/sysid/excite.hpp"
 #include "heave/sysid/fit.hpp"
 #include "heave/sysid/fit_output.hpp"
@@ -32,6 +35,7 @@ constexpr double kEstimateTolerance = 0.10;  // relative, or
 constexpr double kStandardErrors = 2.0;
 constexpr double kRewardTolerance = 0.03;
 constexpr int kExciteFlaps = 60;
+constexpr int kReplicas = 8;  // the bootstrap's (docs/sysid.md §3)
 
 // Five waveforms of the rig's range, none the excitation's sine start or one of its draws.
 std::vector<Waveform> held_out_waveforms() {
@@ -57,10 +61,16 @@ void check_recovery(std::uint64_t seed) {
     ASSERT_TRUE(ex.ok) << ex.outcome;
   }
   const LogData data = load_runs({dir});
-  if (!keep) fs::remove_all(dir);
   FitOptions fo;
   fo.progress = std::getenv("HEAVE_SYSID_PROGRESS") != nullptr;
-  const FitResult r = fit(sim::shipped_plant(sim::Wing::Rigid), data, fo);
+  const sim::PlantConfig start = sim::shipped_plant(sim::Wing::Rigid);
+  FitResult r = fit(start, data, fo);
+  BootstrapOptions bo;
+  bo.replicas = kReplicas;
+  bo.scratch = dir.string() + "_replicas";
+  apply_bootstrap(bootstrap(r, start, {dir}, {}, fo, bo), r);
+  fs::remove_all(bo.scratch);
+  if (!keep) fs::remove_all(dir);
   std::printf("seed %llu:\n%s", static_cast<unsigned long long>(seed), fit_report(r).c_str());
   int identified = 0;
   for (const Estimate& e : r.estimates) {

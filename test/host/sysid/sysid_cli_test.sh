@@ -1,7 +1,8 @@
 #!/bin/bash
 # heave excite + heave sysid through the CLI (docs/sysid.md): a short in-process excitation, a fit
 # whose plant file heave simulate reads unchanged, and the refusals with exit 2 and nothing written:
-# a log with no raw samples, a cut log, a missing run.
+# a log with no raw samples, a cut log, a missing run, a one-replica bootstrap. And a fit's
+# bootstrapped standard errors.
 set -euo pipefail
 heave=$1
 plant=$2
@@ -21,6 +22,18 @@ grep -Eq "^  sine +[0-9.]+ \+- [0-9]" sysid.out || fail "no predicted reward of 
 [ -s fitted_fit.png ] || fail "no plot"
 grep -q "heave sysid:" fitted.toml || fail "fitted.toml says nothing of the fit"
 "$heave" simulate --plant fitted.toml --preset sine --prescribed --flaps 2 > simulate.out || fail "heave simulate refuses fitted.toml"
+
+# Standard errors from a bootstrap: replicas of the run on the fitted plant, each refitted.
+"$heave" sysid run --plant "$plant" --out boot.toml --no-plot --bootstrap 2 > boot.out 2>&1 || fail "sysid --bootstrap: $(cat boot.out)"
+grep -q "standard errors: a parametric bootstrap's, 2 replicas" boot.out || fail "bootstrap not reported: $(cat boot.out)"
+grep -q "output-error SE" boot.out || fail "the output-error standard errors are not kept: $(cat boot.out)"
+[ -s boot.toml ] || fail "no boot.toml"
+set +e
+"$heave" sysid run --plant "$plant" --out one.toml --bootstrap 1 > one.out 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "--bootstrap 1: exit $rc, expected 2: $(cat one.out)"
+grep -q "at least 2" one.out || fail "--bootstrap 1 not explained: $(cat one.out)"
+[ ! -e one.toml ] || fail "one.toml written"
 
 # The same run with its HEAVE_RAW events taken out (LCM event log framing: docs/sysid.md §2).
 mkdir -p noraw && cp run/config.toml noraw/

@@ -33,6 +33,13 @@ struct ExciteResult {
   double sim_time_s = 0.0;
 };
 
+// A logged run's configuration run again against the in-process rig of `plant` (the same
+// waveforms, drawn from the config's learner seed), with the plant's turbulence and sensor noise
+// from `rig_seed`, and `after_finish_s` of rest after the last flap; writes the run directory `out`.
+ExciteResult replay_in_process(const session::LearnConfig& config, const sim::PlantConfig& plant,
+                               const std::filesystem::path& out, std::uint64_t rig_seed, double after_finish_s,
+                               double noise_level = 1.0);
+
 // The excitation against the in-process rig (plant + emulated devices + RigCore, simrig::SessionRig)
 // of `plant` at `noise_level`; writes the run directory `out` (which must not exist).
 ExciteResult excite_in_process(const sim::PlantConfig& plant, const std::filesystem::path& out,

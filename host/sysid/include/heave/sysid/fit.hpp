@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ struct Estimate {
   double start = 0.0, value = 0.0, se = 0.0;  // se: NaN when not identifiable
   bool identifiable = true;
   std::string reason;  // why not
+  // With a bootstrap (bootstrap.hpp) `se` is the bootstrap's; these keep the output-error fit's
+  // and give the replicas' mean − value. NaN without one.
+  double output_error_se = std::numeric_limits<double>::quiet_NaN();
+  double bootstrap_bias = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Correlation {
@@ -79,6 +84,7 @@ struct FitResult {
   double autocorrelation_force = 1.0, autocorrelation_rate = 1.0;
   int residuals = 0, iterations = 0;
   double seconds = 0.0;
+  int bootstrap_replicas = 0;  // 0: the standard errors are the output-error fit's
   std::vector<Param> not_identifiable() const;
 };
 
