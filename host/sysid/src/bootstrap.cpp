@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "heave/common/rig_spec.hpp"
 #include "heave/session/config.hpp"
 #include "heave/sysid/excite.hpp"
 
@@ -13,7 +14,6 @@ namespace heave::sysid {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kTick_s = 1e-3;
 
 struct LoggedRun {
   session::LearnConfig config;
@@ -59,7 +59,7 @@ std::vector<double> replica(const FitResult& fitted, const sim::PlantConfig& sta
 }  // namespace
 
 double logged_rest_s(const LogData& run, double period_s) {
-  const double logged_s = static_cast<double>(run.samples + run.dropped_samples) * kTick_s;
+  const double logged_s = static_cast<double>(run.samples + run.dropped_samples) * rig_spec::kTick_s;
   return std::clamp(logged_s - static_cast<double>(run.trials) * period_s, 0.0, kMaxReplayRest_s);
 }
 
