@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 struct SysidOptions {
   std::vector<std::string> runs;
   std::string plant, out, plot;
-  bool no_plot = false, progress = false, simulated_plant = false;
+  bool no_plot = false, progress = false, simulated_plant = false, gust_filter = false;
   int bootstrap = 0;  // replicas; 0 = the output-error standard errors
 };
 
@@ -95,6 +95,7 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   std::fflush(stdout);
   sysid::FitOptions fo;
   fo.progress = o.progress;
+  fo.gust_filter = o.gust_filter;
   sysid::FitResult r = sysid::fit(start, data, fo);
   if (o.bootstrap > 0) bootstrap_errors(o, start, fo, r);
   std::printf("%s", sysid::fit_report(r).c_str());
@@ -112,7 +113,7 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   if (!o.no_plot) {
     const fs::path png =
         o.plot.empty() ? fs::path(fs::path(o.out).replace_extension("").string() + "_fit.png") : fs::path(o.plot);
-    sysid::plot_fit(r.fitted, data, png);  // OutputError: gnuplot failed (exit 1)
+    sysid::plot_fit(r.fitted, data, png, 10.0, 4.0, r.gust_filter);  // OutputError: gnuplot failed (exit 1)
     std::printf("heave sysid: wrote %s\n", png.c_str());
   }
   exit_code = heave::exit_code::kSuccess;
@@ -136,6 +137,10 @@ void add_sysid_command(CLI::App& app, int& exit_code) {
                   "standard errors from N replicas of the runs on the fitted plant, each refitted (turbulence and "
                   "the fit's other minima in them; about N fits' time; docs/sysid.md §3)")
       ->check(CLI::Range(0, 1000));
+  cmd->add_flag("--gust-filter", o->gust_filter,
+                "after the first pass, fly the model with a Kalman filter's estimate of the plant file's turbulence "
+                "and polish the fit derivative-free (removes the turbulence's bias when START is near; "
+                "docs/sysid.md §3)");
   cmd->add_flag("--simulated-plant", o->simulated_plant,
                 "the runs drove heave-sim, whose plant steps one tick per SYNC: a tick the rig ran late is "
                 "kept, not split at (docs/sysid.md §2)");

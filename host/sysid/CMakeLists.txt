@@ -4,6 +4,8 @@
 add_library(heave_sysid
   src/log_data.cpp
   src/model.cpp
+  src/gust_filter.cpp
+  src/polish.cpp
   src/fit.cpp
   src/segment_cost.cpp
   src/residual_stats.cpp
@@ -14,4 +16,4 @@ add_library(heave_sysid
 )
 target_include_directories(heave_sysid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(heave_sysid PUBLIC heave_simrig heave_session heave_sim heave_common Ceres::ceres Eigen3::Eigen
-                      PRIVATE heave_warnings)
+                      PRIVATE NLopt::nlopt heave_warnings)

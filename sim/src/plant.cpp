@@ -225,7 +225,7 @@ Plant::FluidLoads Plant::strip_loads(const StripArray& w_rel, double cos_p, doub
   const WingParams& wp = config_.wing_params;
   const double c = wp.chord_m;
   const double q = 0.5 * config_.water_density_kgpm3 * c;
-  const double gust = 1.0 + config_.noise_level * config_.turbulence_rel * turb_;
+  const double gust = 1.0 + config_.noise_level * config_.turbulence_rel * turb_ + imposed_gust_;
   const double flap_frac = wp.flap_chord_m > 0.0 ? wp.flap_chord_m / c : 0.0;
   const double a0 = 1.0 - detail::kWagnerA1 - detail::kWagnerA2;
   StripVelocity v;
@@ -272,6 +272,9 @@ Plant::FluidLoads Plant::strip_loads(const StripArray& w_rel, double cos_p, doub
   out.thrust_torque_Nm = strip_sum(thrust_c);
   out.drag_torque_Nm = strip_sum(drag_c);
   out.force_z_N = strip_sum(fz_c);
+  // The pressure part of the vertical force per unit of gust (impose_gust's filter needs its slope).
+  const double pressure_z = kPitching ? strip_sum(Col(as_col(strips_.span2) * fz)) : out.force_z_N;
+  gust_force_z_N_ = gust != 0.0 ? pressure_z / gust : 0.0;
   // Centre of pressure x_cp = c (0.25 + 0.25 sin alpha) behind the leading edge.
   if constexpr (kPitching) out.pitch_moment_Nm = strip_sum(moment_c);
   return out;

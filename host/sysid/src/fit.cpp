@@ -12,6 +12,7 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "heave/sysid/polish.hpp"
 #include "heave/sysid/segment_cost.hpp"
 
 #include "residual_stats.hpp"
@@ -24,6 +25,7 @@ constexpr double kMadToSigma = 1.4826;  // Gaussian rms from the median absolute
 constexpr double kMadSeFactor = 1.67;   // the MAD's standard error against the rms' (Gaussian)
 constexpr double kMinScale = 1e-6;      // a noise-free log still gets a finite scale
 constexpr double kAtBound = 1e-3;       // relative distance from a bound that counts as on it
+constexpr double kPolishStep = 0.1;     // the polish' first trust radius: 10 % of each parameter
 // What mostly the spin-down identifies (docs/sysid.md §1): held at START in the second start's first solve.
 constexpr std::array<Param, 4> kSpinDownParams = {Param::BaseDrag, Param::BearingViscous, Param::SlipRing,
                                                   Param::SpinDown};
@@ -36,6 +38,7 @@ class Fitter {
     setup_.step = o.relative_step;
     setup_.huber_delta = o.huber_delta;
     setup_.threads = o.threads;
+    setup_.gust_filter = false;  // the first pass flies without it (gust_stage turns it on)
     for (const Segment& s : data.segments) models_.emplace_back(s);
     for (int k = 0; k < kNumParams; ++k) {
       const ParamInfo& pi = info(static_cast<Param>(k));
@@ -58,13 +61,13 @@ class Fitter {
     coast.clear();
     for (const SegmentModel& m : models_) {
       std::vector<double> r(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals()));
-      m.residuals(c, r.data());
+      m.residuals(c, r.data(), setup_.gust_filter);
       force.insert(force.end(), r.begin(), r.begin() + m.force_residuals());
       for (int i = 0; i < m.rate_residuals(); ++i)
         (m.rate_at_rest()[static_cast<std::size_t>(i)] ? coast : rate)
             .push_back(r[static_cast<std::size_t>(m.force_residuals() + i)]);
       if (!rest_diff) continue;
-      const Prediction p = m.predict(c);
+      const Prediction p = m.predict(c, setup_.gust_filter);
       for (int i : m.rest_ticks()) {
         const auto u = static_cast<std::size_t>(i);
         rest_diff->push_back((p.raw_measured_force_N[u] - p.raw_force_N[u]) -
@@ -184,6 +187,8 @@ class Fitter {
   double cost(const Scales& s) const;
   void first_pass_from(bool hold_friction);
   void first_pass(FitResult& out);
+  void autocorrelation(FitResult& out);
+  void gust_stage(FitResult& out);
   void screen_sensitivity();
   bool drop_one(bool full_rank, const Eigen::MatrixXd& cov);
   Eigen::MatrixXd refine();
@@ -298,6 +303,12 @@ void Fitter::first_pass(FitResult& out) {
   out.start_kept = out.start_costs[1] < out.start_costs[0] ? 1 : 0;
   x_ = out.start_kept == 1 ? x2 : x1;
   scales_ = out.start_kept == 1 ? s2 : s1;
+  autocorrelation(out);
+}
+
+// The residuals' integrated autocorrelation times at x_ under the current scales.
+void Fitter::autocorrelation(FitResult& out) {
+  std::vector<double> f, r, c;
   residuals(f, r, c, nullptr);
   for (double& v : f) v /= scales_.force;
   for (double& v : r) v /= scales_.rate;
@@ -306,6 +317,39 @@ void Fitter::first_pass(FitResult& out) {
   tau_ = {integrated_autocorrelation(f), integrated_autocorrelation(r)};
   out.autocorrelation_force = tau_[0];
   out.autocorrelation_rate = tau_[1];
+}
+
+// The turbulence as a process (FitOptions::gust_filter, docs/sysid.md §3): from the first pass'
+// estimate, the model with the gust filter, new scales, a derivative-free polish of the free
+// parameters under them, and the scales and autocorrelation again.
+void Fitter::gust_stage(FitResult& out) {
+  setup_.gust_filter = true;
+  out.gust_filter = true;
+  rescale();
+  Eigen::MatrixXd cov;
+  solve(cov, iterations_);
+  rescale();
+  const Scales s = scales_;
+  const std::vector<int> cols = free_columns();
+  std::vector<double> x, lo, hi;
+  for (int k : cols) {
+    const auto u = static_cast<std::size_t>(k);
+    const ParamInfo& pi = info(static_cast<Param>(k));
+    x.push_back(x_[u]);
+    lo.push_back(std::max(1.0 / o_.polish_span, pi.lo / setup_.scale[u]));
+    hi.push_back(std::min(o_.polish_span, pi.hi / setup_.scale[u]));
+  }
+  const auto cost_at = [&](const std::vector<double>& v) {
+    for (std::size_t j = 0; j < cols.size(); ++j) x_[static_cast<std::size_t>(cols[j])] = v[j];
+    return cost(s);
+  };
+  const PolishResult p = polish(cost_at, x, lo, hi, o_.polish_evaluations, kPolishStep);
+  for (std::size_t j = 0; j < cols.size(); ++j) x_[static_cast<std::size_t>(cols[j])] = x[j];
+  out.polish_cost_before = p.cost_before;
+  out.polish_cost_after = p.cost_after;
+  out.polish_evaluations = p.evaluations;
+  rescale();
+  autocorrelation(out);
 }
 
 // Sensitivity: the conditional standard error of each free parameter (docs/sysid.md §3).
@@ -434,6 +478,7 @@ FitResult Fitter::run() {
   const auto t0 = std::chrono::steady_clock::now();
   FitResult out;
   first_pass(out);
+  if (o_.gust_filter) gust_stage(out);
   screen_sensitivity();
   collect(refine(), out);
   finish(out);

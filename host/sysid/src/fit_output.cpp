@@ -112,6 +112,13 @@ std::string fit_report(const FitResult& r) {
                 r.start_costs[0], r.start_costs[1], r.start_kept == 1 ? "second" : "first", r.force_scale_N,
                 r.rate_scale_radps, r.coast_scale_radps);
   o << b;
+  if (r.gust_filter) {
+    std::snprintf(b, sizeof b,
+                  "gust filter: the model flew with the turbulence a Kalman filter estimates from the force "
+                  "(docs/sysid.md §1); polish: cost %.6g -> %.6g in %d model runs\n",
+                  r.polish_cost_before, r.polish_cost_after, r.polish_evaluations);
+    o << b;
+  }
   if (r.bootstrap_replicas > 0)
     o << "standard errors: a parametric bootstrap's, " << r.bootstrap_replicas
       << " replicas of the runs on the fitted plant refitted from START (the rms of replica - fitted: turbulence, "
@@ -154,10 +161,11 @@ std::string reward_report(const FitResult& r) {
   return o.str();
 }
 
-void plot_fit(const sim::PlantConfig& fitted, const LogData& data, const fs::path& png, double from_s, double seconds) {
+void plot_fit(const sim::PlantConfig& fitted, const LogData& data, const fs::path& png, double from_s, double seconds,
+              bool gust_filter) {
   if (data.segments.empty()) throw OutputError("nothing to plot: no segment");
   const SegmentModel model(data.segments.front());
-  const Prediction p = model.predict(fitted);
+  const Prediction p = model.predict(fitted, gust_filter);
   const fs::path dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
   const std::string stem = png.stem().string();
   fs::create_directories(dir);

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "heave/common/rig_spec.hpp"
+#include "heave/sysid/gust_filter.hpp"
 
 namespace heave::sysid {
 namespace {
@@ -152,13 +153,16 @@ SegmentModel::SegmentModel(const Segment& segment) : z_(kinematics(segment.sampl
 
 double SegmentModel::duration_s() const { return static_cast<double>(z_.size()) * kDt; }
 
-bool SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& force,
+bool SegmentModel::simulate(const sim::PlantConfig& plant, bool gust_filter, std::vector<double>& force,
                             std::vector<double>& angle) const {
   sim::PlantConfig c = plant;
   c.noise_level = 0.0;
   c.initial_wing_rate_radps = initial_rate_radps_;
   c.initial_crank_angle_rad = std::asin(std::clamp(z_.front().z_m / c.yoke_radius_m, -1.0, 1.0));
   sim::Plant p(c);
+  sim::PlantConfig filtered = c;
+  if (!gust_filter) filtered.turbulence_rel = 0.0;  // the filter off
+  GustFilter gust(filtered, p.heaving_mass_kg(), kDt);
   force.resize(z_.size());
   angle.resize(z_.size());
   // The sample at tick i is what the devices read after the plant's step to that tick's z. The
@@ -192,6 +196,7 @@ bool SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& 
     // Far-off parameters (a trial step of the fit) can make the model unstable: stop before its
     // states overflow (the plant's coefficient table would index with a NaN).
     if (!(std::abs(t.forward_speed_mps) < kDivergedSpeed_mps) || !std::isfinite(t.load_cell_force_N)) return false;
+    if (gust.on()) p.impose_gust(gust.update(force_[i] - t.load_cell_force_N, -p.gust_force_z_N()));
     theta += t.forward_speed_mps * inv_radius * kDt;
     force[i] = t.load_cell_force_N;
     angle[i] = theta;
@@ -199,9 +204,9 @@ bool SegmentModel::simulate(const sim::PlantConfig& plant, std::vector<double>& 
   return true;
 }
 
-bool SegmentModel::residuals(const sim::PlantConfig& plant, double* out) const {
+bool SegmentModel::residuals(const sim::PlantConfig& plant, double* out, bool gust_filter) const {
   std::vector<double> force, angle;
-  if (!simulate(plant, force, angle)) {
+  if (!simulate(plant, gust_filter, force, angle)) {
     std::fill(out, out + force_residuals() + rate_residuals(), kNaN);
     return false;
   }
@@ -217,10 +222,10 @@ bool SegmentModel::residuals(const sim::PlantConfig& plant, double* out) const {
   return true;
 }
 
-Prediction SegmentModel::predict(const sim::PlantConfig& plant) const {
+Prediction SegmentModel::predict(const sim::PlantConfig& plant, bool gust_filter) const {
   Prediction p;
   std::vector<double> angle;
-  if (!simulate(plant, p.force_N, angle)) {  // diverged: nothing to compare
+  if (!simulate(plant, gust_filter, p.force_N, angle)) {  // diverged: nothing to compare
     p.force_N.assign(z_.size(), kNaN);
     angle.assign(z_.size(), kNaN);
   }

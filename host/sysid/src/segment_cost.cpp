@@ -72,7 +72,7 @@ bool SegmentCost::difference(const double* const* x, int k, double* column) cons
 }
 
 bool SegmentCost::eval(const double* const* x, double* out) const {
-  if (!model_.residuals(setup_.config(x), out)) return false;
+  if (!model_.residuals(setup_.config(x), out, setup_.gust_filter)) return false;
   const int nf = model_.force_residuals(), n = num_residuals();
   const double d = setup_.huber_delta;
   const Scales& s = *setup_.scales;

@@ -1,6 +1,7 @@
 // SegmentModel (model.hpp): driven with the measured z of a noise-free excitation of the same
 // plant, the model reproduces the logged load-cell force and wing speed closely, and a plant with
-// another added mass or drag does not: the residuals are what a fit can work on.
+// another added mass or drag does not: the residuals are what a fit can work on. With the gust
+// filter it follows a turbulent plant closer than without.
 #include "heave/sysid/model.hpp"
 
 #include <unistd.h>
@@ -28,19 +29,22 @@ constexpr double kForceFloor = 0.015;  // of the force's rms
 const double kRateQuantisation_radps =
     2.0 * std::numbers::pi / rig_spec::kRotaryCountsPerRev / std::sqrt(6.0) / (kRateWindowTicks * rig_spec::kTick_s);
 constexpr double kQuantisationMargin = 1.15;
+constexpr double kGustFilterGain = 0.8;  // the filter takes at least a fifth off each signal's misfit
 
-LogData noise_free_log(const sim::PlantConfig& plant, int flaps) {
+LogData excitation_log(const sim::PlantConfig& plant, int flaps, double noise_level) {
   const fs::path dir = fs::temp_directory_path() / ("heave_sysid_model_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ExciteOptions eo;
   eo.flaps = flaps;
   eo.spin_down_s = 10.0;
-  const ExciteResult r = excite_in_process(plant, dir, eo, 0.0);
+  const ExciteResult r = excite_in_process(plant, dir, eo, noise_level);
   EXPECT_TRUE(r.ok) << r.outcome;
   LogData d = load_runs({dir});
   fs::remove_all(dir);
   return d;
 }
+
+LogData noise_free_log(const sim::PlantConfig& plant, int flaps) { return excitation_log(plant, flaps, 0.0); }
 
 double rms(const std::vector<double>& v, std::size_t from, std::size_t to) {
   double s = 0.0;
@@ -52,11 +56,11 @@ struct Misfit {
   double force_N, rate_radps, force_signal_N, rate_signal_radps;
 };
 
-Misfit misfit(const SegmentModel& m, const sim::PlantConfig& plant) {
+Misfit misfit(const SegmentModel& m, const sim::PlantConfig& plant, bool gust_filter = false) {
   std::vector<double> r(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals()));
-  m.residuals(plant, r.data());
+  m.residuals(plant, r.data(), gust_filter);
   const auto nf = static_cast<std::size_t>(m.force_residuals());
-  const Prediction p = m.predict(plant);
+  const Prediction p = m.predict(plant, gust_filter);
   std::vector<double> rate, force;
   for (double v : p.measured_rate_radps)
     if (!std::isnan(v)) rate.push_back(v);
@@ -89,6 +93,28 @@ TEST(SegmentModel, ReproducesANoiseFreeLogOfTheSamePlant) {
   const Misfit g = misfit(m, other);
   EXPECT_GT(g.force_N, 3.0 * f.force_N);
   EXPECT_GT(g.rate_radps, 3.0 * f.rate_radps);
+}
+
+// At noise level 1 the plant's turbulence scales its pressure loads by a few per cent for a quarter
+// second at a time (docs/sim.md §3.4). The gust filter (gust_filter.hpp) estimates it from the
+// force, so the true plant's model misfits both signals less with it than without; with no
+// turbulence in the plant file the filter is off and changes nothing.
+TEST(SegmentModel, TheGustFilterFollowsThePlantsTurbulence) {
+  const sim::PlantConfig plant = sim::shipped_plant(sim::Wing::Rigid);
+  const LogData d = excitation_log(plant, 12, 1.0);
+  ASSERT_FALSE(d.segments.empty());
+  const SegmentModel m(d.segments.front());
+  const Misfit off = misfit(m, plant), on = misfit(m, plant, true);
+  std::printf("force rms %.4g -> %.4g N, wing speed rms %.4g -> %.4g rad/s with the gust filter\n", off.force_N,
+              on.force_N, off.rate_radps, on.rate_radps);
+  EXPECT_LT(on.force_N, kGustFilterGain * off.force_N);
+  EXPECT_LT(on.rate_radps, kGustFilterGain * off.rate_radps);
+  sim::PlantConfig calm = plant;
+  calm.turbulence_rel = 0.0;
+  std::vector<double> a(static_cast<std::size_t>(m.force_residuals() + m.rate_residuals())), b(a.size());
+  m.residuals(calm, a.data(), false);
+  m.residuals(calm, b.data(), true);
+  EXPECT_EQ(a, b) << "no turbulence in the plant file: the filter is off";
 }
 
 // A hand-made segment: 8 s of a 30 mm sine, then 8 s with the plate still while the wing turns on.

@@ -44,11 +44,11 @@ std::vector<Waveform> held_out_waveforms() {
           Waveform::from_preset(Preset::Triangle, 1.0, 0.035)};
 }
 
-void check_recovery(std::uint64_t seed) {
-  const sim::PlantConfig truth = perturbed_plant(seed);
-  // HEAVE_SYSID_LOGS=DIR keeps each plant's excitation run in DIR and reuses it (the excitation is
-  // seeded, so the log is the same): for measuring changes of the fit alone.
+// The plant's excitation run. HEAVE_SYSID_LOGS=DIR keeps each plant's run in DIR and reuses it
+// (the excitation is seeded, so the log is the same): for measuring changes of the fit alone.
+fs::path excitation_run(std::uint64_t seed, const sim::PlantConfig& truth, bool& kept) {
   const char* keep = std::getenv("HEAVE_SYSID_LOGS");
+  kept = keep != nullptr;
   const fs::path dir = keep ? fs::path(keep) / ("plant_" + std::to_string(seed))
                             : fs::temp_directory_path() /
                                   ("heave_sysid_recovery_" + std::to_string(::getpid()) + "_" + std::to_string(seed));
@@ -58,8 +58,15 @@ void check_recovery(std::uint64_t seed) {
     eo.flaps = kExciteFlaps;
     eo.seed = seed;
     const ExciteResult ex = excite_in_process(truth, dir, eo);
-    ASSERT_TRUE(ex.ok) << ex.outcome;
+    EXPECT_TRUE(ex.ok) << ex.outcome;
   }
+  return dir;
+}
+
+void check_recovery(std::uint64_t seed) {
+  const sim::PlantConfig truth = perturbed_plant(seed);
+  bool keep = false;
+  const fs::path dir = excitation_run(seed, truth, keep);
   const LogData data = load_runs({dir});
   FitOptions fo;
   fo.progress = std::getenv("HEAVE_SYSID_PROGRESS") != nullptr;
@@ -104,9 +111,38 @@ void check_recovery(std::uint64_t seed) {
   }
 }
 
+// From a START near the truth (the truth itself) with the gust filter: the turbulence's bias gone
+// (docs/sysid.md §6: without the filter two plants' wake decay comes out 19-28 % short from the truth), every
+// identifiable estimate within 10 %.
+void check_near_start(std::uint64_t seed) {
+  const sim::PlantConfig truth = perturbed_plant(seed);
+  bool keep = false;
+  const fs::path dir = excitation_run(seed, truth, keep);
+  const LogData data = load_runs({dir});
+  if (!keep) fs::remove_all(dir);
+  FitOptions fo;
+  fo.gust_filter = true;
+  const FitResult r = fit(truth, data, fo);
+  std::printf("seed %llu, from the truth with the gust filter:\n%s", static_cast<unsigned long long>(seed),
+              fit_report(r).c_str());
+  EXPECT_TRUE(r.gust_filter);
+  EXPECT_LE(r.polish_cost_after, r.polish_cost_before);
+  for (const Estimate& e : r.estimates) {
+    const double t = get(truth, e.param);
+    std::printf("  %-24s truth %.6g  estimate %.6g (%+.1f %%)\n", std::string(info(e.param).key).c_str(), t, e.value,
+                100.0 * (e.value / t - 1.0));
+    if (e.identifiable) {
+      EXPECT_NEAR(e.value, t, kEstimateTolerance * t) << info(e.param).key;
+    }
+  }
+}
+
 TEST(Recovery, PlantA) { check_recovery(11); }
 TEST(Recovery, PlantB) { check_recovery(22); }
 TEST(Recovery, PlantC) { check_recovery(33); }
+TEST(RecoveryNearStart, PlantA) { check_near_start(11); }
+TEST(RecoveryNearStart, PlantB) { check_near_start(22); }
+TEST(RecoveryNearStart, PlantC) { check_near_start(33); }
 
 }  // namespace
 }  // namespace heave::sysid

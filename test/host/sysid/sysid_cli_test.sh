@@ -2,7 +2,7 @@
 # heave excite + heave sysid through the CLI (docs/sysid.md): a short in-process excitation, a fit
 # whose plant file heave simulate reads unchanged, and the refusals with exit 2 and nothing written:
 # a log with no raw samples, a cut log, a missing run, a one-replica bootstrap. And a fit's
-# bootstrapped standard errors.
+# bootstrapped standard errors, and a refit from the fitted plant with the gust filter.
 set -euo pipefail
 heave=$1
 plant=$2
@@ -22,6 +22,12 @@ grep -Eq "^  sine +[0-9.]+ \+- [0-9]" sysid.out || fail "no predicted reward of 
 [ -s fitted_fit.png ] || fail "no plot"
 grep -q "heave sysid:" fitted.toml || fail "fitted.toml says nothing of the fit"
 "$heave" simulate --plant fitted.toml --preset sine --prescribed --flaps 2 > simulate.out || fail "heave simulate refuses fitted.toml"
+
+# The turbulence as a process: the gust filter's stage is run and reported, and its plant file read.
+"$heave" sysid run --plant fitted.toml --out gust.toml --gust-filter > gust.out 2>&1 || fail "sysid --gust-filter: $(cat gust.out)"
+grep -Eq "^gust filter: .*polish: cost [0-9.e+]+ -> [0-9.e+]+ in [0-9]+ model runs" gust.out || fail "gust filter not reported: $(cat gust.out)"
+[ -s gust_fit.png ] || fail "no plot of the gust filter's fit"
+"$heave" simulate --plant gust.toml --preset sine --prescribed --flaps 2 > simulate.out || fail "heave simulate refuses gust.toml"
 
 # Standard errors from a bootstrap: replicas of the run on the fitted plant, each refitted.
 "$heave" sysid run --plant "$plant" --out boot.toml --no-plot --bootstrap 2 > boot.out 2>&1 || fail "sysid --bootstrap: $(cat boot.out)"

@@ -159,11 +159,17 @@ class Plant {
     return {truth_.forward_speed_mps, truth_.load_cell_force_N, truth_.zdot_mps};
   }
   void kick(double rate_radps) noexcept;  // adds to the wing's spin rate
+  // A fit's estimate of the turbulence (docs/sysid.md §1): a relative change of the pressure loads
+  // from the next step on, added to the plant's own turbulence factor (non-finite counts as 0).
+  void impose_gust(double relative) noexcept { imposed_gust_ = std::isfinite(relative) ? relative : 0.0; }
+  // The last step's vertical pressure force per unit of relative gust [N]: d(fluid_force_z_N)/d(gust).
+  double gust_force_z_N() const noexcept { return gust_force_z_N_; }
   // Chord Reynolds number at the middle of the wetted half-span for a speed at the reference radius.
   double reynolds(double speed_at_reference_mps) const noexcept {
     return std::abs(speed_at_reference_mps) * reynolds_per_mps_;
   }
   const PlantConfig& config() const noexcept { return config_; }
+  double heaving_mass_kg() const noexcept { return config_.wing_params.mass_kg + added_mass_kg_; }  // plate + added
 
  private:
   // Struct of arrays, one entry per strip, so the strip loop runs on whole vectors.
@@ -232,6 +238,8 @@ class Plant {
   double motor_torque_ = 0.0, friction_torque_ = 0.0;
   double swirl_ = 0.0, swirl_angle_ = 0.0;   // the water's rotation rate and angle
   double turb_ = 0.0;                        // OU state, unit variance
+  double imposed_gust_ = 0.0;                // impose_gust's relative change of the pressure loads
+  double gust_force_z_N_ = 0.0;              // the last step's pressure force_z_N / the turbulence factor
   static constexpr int kTurbulenceHold = 4;  // steps between the turbulence's draws
   double ou_dt_ = -1.0, ou_decay_ = 0.0, ou_gain_ = 0.0;
   int ou_held_ = kTurbulenceHold - 1;  // the first step draws

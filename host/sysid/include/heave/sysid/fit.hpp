@@ -44,6 +44,12 @@ struct FitOptions {
   double relative_step = 1e-2;  // central differences (the wake's bins make finer steps rough)
   int threads = 2;              // segments, and a segment's Jacobian columns, evaluated in parallel
   bool progress = false;        // Ceres' per-iteration lines on stdout
+  // The turbulence as a process (docs/sysid.md §1, §3): after the first pass the model flies with a
+  // Kalman filter's estimate of START's turbulence, and the fit is polished derivative-free (BOBYQA,
+  // polish_evaluations model runs within [1/polish_span, polish_span] x START) before the last solves.
+  bool gust_filter = false;
+  int polish_evaluations = 400;
+  double polish_span = 8.0;
 };
 
 struct Estimate {
@@ -85,6 +91,10 @@ struct FitResult {
   int residuals = 0, iterations = 0;
   double seconds = 0.0;
   int bootstrap_replicas = 0;  // 0: the standard errors are the output-error fit's
+  // With FitOptions::gust_filter: the polish' robust cost before and after, under the scales it began with.
+  bool gust_filter = false;
+  double polish_cost_before = 0.0, polish_cost_after = 0.0;
+  int polish_evaluations = 0;
   std::vector<Param> not_identifiable() const;
 };
 

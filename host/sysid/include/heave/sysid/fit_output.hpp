@@ -30,8 +30,9 @@ std::string reward_report(const FitResult& result);
 
 // measured vs predicted load-cell force and wing speed over `seconds` of the first segment, from
 // its `from_s`: a PNG by gnuplot, with its .dat and .gp beside it (`gnuplot NAME.gp` in that
-// directory re-makes it). OutputError when gnuplot is missing or fails.
+// directory re-makes it). gust_filter: the model as a fit with FitOptions::gust_filter flew it.
+// OutputError when gnuplot is missing or fails.
 void plot_fit(const sim::PlantConfig& fitted, const LogData& data, const std::filesystem::path& png,
-              double from_s = 10.0, double seconds = 4.0);
+              double from_s = 10.0, double seconds = 4.0, bool gust_filter = false);
 
 }  // namespace heave::sysid

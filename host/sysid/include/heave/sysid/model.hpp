@@ -50,12 +50,14 @@ class SegmentModel {
  public:
   explicit SegmentModel(const Segment& segment);
 
-  Prediction predict(const sim::PlantConfig& plant) const;
+  // gust_filter: the model flies with the turbulence a Kalman filter estimates from the measured
+  // force (gust_filter.hpp, docs/sysid.md §1); off, noise-free with no gust.
+  Prediction predict(const sim::PlantConfig& plant, bool gust_filter = false) const;
   // Measured minus predicted: force residuals, then wing-speed residuals, unscaled [N], [rad/s].
   int force_residuals() const { return static_cast<int>(force_at_.size()); }
   int rate_residuals() const { return static_cast<int>(rate_at_.size()); }
   // False (and NaN residuals) when the model diverges at these parameters.
-  bool residuals(const sim::PlantConfig& plant, double* out) const;
+  bool residuals(const sim::PlantConfig& plant, double* out, bool gust_filter = false) const;
   // Ticks where the plate is at rest (|z-dot| < kRestSpeed_mps) with the tick before it.
   const std::vector<int>& rest_ticks() const { return rest_; }
   // Per wing-speed residual: 1 when the plate is at rest over its whole window (the wing coasts;
@@ -64,7 +66,8 @@ class SegmentModel {
   double duration_s() const;
 
  private:
-  bool simulate(const sim::PlantConfig& plant, std::vector<double>& force, std::vector<double>& angle) const;
+  bool simulate(const sim::PlantConfig& plant, bool gust_filter, std::vector<double>& force,
+                std::vector<double>& angle) const;
 
   std::vector<heave::Waveform::State> z_;  // smoothed measured kinematics per tick
   std::vector<double> force_, angle_;      // measured

@@ -31,7 +31,8 @@ struct Setup {
   const Scales* scales = nullptr;
   double step = 1e-3;  // of a central difference, relative to x
   double huber_delta = 2.0;
-  int threads = 1;  // for a Jacobian's columns
+  int threads = 1;           // for a Jacobian's columns
+  bool gust_filter = false;  // the model's turbulence filter (SegmentModel::residuals)
   sim::PlantConfig config(const double* const* x) const;
 };
 

@@ -1,0 +1,22 @@
+// A derivative-free polish of a fit (docs/sysid.md §3): NLopt's BOBYQA over the logarithms of the
+// free parameters. With the gust filter on, Ceres' Levenberg-Marquardt on central-difference
+// Jacobians stops on slopes of the cost that a scan along one parameter shows plainly (§6).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+namespace heave::sysid {
+
+struct PolishResult {
+  double cost_before = 0.0, cost_after = 0.0;
+  int evaluations = 0;
+};
+
+// x (positive, each parameter over its scale) moves to the lowest cost found within [lo, hi]
+// (positive) in at most max_evaluations; initial_step: BOBYQA's first trust radius in log units.
+PolishResult polish(const std::function<double(const std::vector<double>&)>& cost, std::vector<double>& x,
+                    const std::vector<double>& lo, const std::vector<double>& hi, int max_evaluations,
+                    double initial_step);
+
+}  // namespace heave::sysid
