@@ -74,6 +74,10 @@ void run_sysid(const SysidOptions& o, int& exit_code) {
   } catch (const heave::Error& e) {
     throw UsageError(std::string("--plant: ") + e.what());
   }
+  if (o.gust_filter && !(start.turbulence_rel > 0.0))
+    throw UsageError("--gust-filter: " + o.plant +
+                     " has no turbulence (turbulence.relative_rms = 0); the filter takes its level and correlation "
+                     "time from the start plant file: give one with turbulence (sim/plants/rigid.toml has 0.079)");
   sysid::LogData data;
   try {
     data = sysid::load_runs(std::vector<fs::path>(o.runs.begin(), o.runs.end()), {o.simulated_plant});

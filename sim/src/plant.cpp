@@ -272,9 +272,10 @@ Plant::FluidLoads Plant::strip_loads(const StripArray& w_rel, double cos_p, doub
   out.thrust_torque_Nm = strip_sum(thrust_c);
   out.drag_torque_Nm = strip_sum(drag_c);
   out.force_z_N = strip_sum(fz_c);
-  // The pressure part of the vertical force per unit of gust (impose_gust's filter needs its slope).
-  const double pressure_z = kPitching ? strip_sum(Col(as_col(strips_.span2) * fz)) : out.force_z_N;
-  gust_force_z_N_ = gust != 0.0 ? pressure_z / gust : 0.0;
+  // The pressure part of the vertical force and the factor that scaled it (gust_force_z_N: the
+  // slope a fit's gust filter needs). The pitching wing's force also holds its skin friction's part.
+  gust_factor_ = gust;
+  pressure_z_N_ = kPitching ? out.force_z_N + strip_sum(Col(as_col(strips_.span2) * drag * sin_p)) : out.force_z_N;
   // Centre of pressure x_cp = c (0.25 + 0.25 sin alpha) behind the leading edge.
   if constexpr (kPitching) out.pitch_moment_Nm = strip_sum(moment_c);
   return out;

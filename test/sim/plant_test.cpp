@@ -2,6 +2,7 @@
 #include "heave/sim/plant.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -214,5 +215,45 @@ TEST(Drive, TenClosedLoopMinutesStayFinite) {
         ASSERT_LE(std::abs(s.z_m), rig_spec::kYokeRadius_m);
       }
     }
+  }
+}
+
+// impose_gust scales the pressure loads from the next step on, and gust_force_z_N is the vertical
+// force's slope in it within a step: exact for the rigid plate (its pressure loads are linear in
+// the factor), an overestimate for the rubber flap (it feathers under more load) and the pitching
+// wing (its pitch gives way within the step's substeps). No gust imposed: the same plant.
+TEST(Plant, AnImposedGustMovesTheForceByItsSlope) {
+  constexpr double kGust = 0.01;
+  for (Wing wing : {Wing::Rigid, Wing::Rubber, Wing::Pitching}) {
+    PlantConfig c = quiet(wing);
+    c.initial_wing_rate_radps = 2.0;
+    Plant a(c);
+    for (int i = 0; i < 1500; ++i) {  // 1.5 s of a 40 mm, 1 Hz sine: a loaded wing
+      const double w = 2.0 * M_PI, t = (i + 1) * rig_spec::kTick_s;
+      a.step_prescribed({0.04 * std::sin(w * t), 0.04 * w * std::cos(w * t), -0.04 * w * w * std::sin(w * t)},
+                        rig_spec::kTick_s);
+    }
+    Plant b = a, same = a;
+    b.impose_gust(kGust);
+    same.impose_gust(0.0);
+    const double t = 1501 * rig_spec::kTick_s, w = 2.0 * M_PI;
+    const Waveform::State z{0.04 * std::sin(w * t), 0.04 * w * std::cos(w * t), -0.04 * w * w * std::sin(w * t)};
+    a.step_prescribed(z, rig_spec::kTick_s);
+    b.step_prescribed(z, rig_spec::kTick_s);
+    same.step_prescribed(z, rig_spec::kTick_s);
+    const double slope = a.gust_force_z_N();
+    ASSERT_GT(std::abs(slope), 0.01) << wing_name(wing) << ": the wing is loaded";
+    const double moved = b.truth().fluid_force_z_N - a.truth().fluid_force_z_N;
+    const double ratio = moved / (kGust * slope);
+    std::printf("%s: force moved %.4g N by a %.0f %% gust, slope x gust %.4g N (ratio %.3f)\n", wing_name(wing).data(),
+                moved, 100.0 * kGust, kGust * slope, ratio);
+    if (wing == Wing::Rigid) {
+      EXPECT_NEAR(ratio, 1.0, 1e-9);
+    } else {  // the flap feathers under more load, the pitch gives way: a smaller slope, of the same sign
+      EXPECT_GT(ratio, 0.0) << wing_name(wing);
+      EXPECT_LT(ratio, 1.0) << wing_name(wing);
+    }
+    EXPECT_EQ(same.truth().fluid_force_z_N, a.truth().fluid_force_z_N) << wing_name(wing);
+    EXPECT_EQ(same.truth().wing_rate_radps, a.truth().wing_rate_radps) << wing_name(wing);
   }
 }

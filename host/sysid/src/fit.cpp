@@ -187,7 +187,7 @@ class Fitter {
   double cost(const Scales& s) const;
   void first_pass_from(bool hold_friction);
   void first_pass(FitResult& out);
-  void autocorrelation(FitResult& out);
+  void autocorrelation(FitResult& out);  // the residuals' at x_, into tau_ and `out`
   void gust_stage(FitResult& out);
   void screen_sensitivity();
   bool drop_one(bool full_rank, const Eigen::MatrixXd& cov);
@@ -306,7 +306,6 @@ void Fitter::first_pass(FitResult& out) {
   autocorrelation(out);
 }
 
-// The residuals' integrated autocorrelation times at x_ under the current scales.
 void Fitter::autocorrelation(FitResult& out) {
   std::vector<double> f, r, c;
   residuals(f, r, c, nullptr);
@@ -348,6 +347,7 @@ void Fitter::gust_stage(FitResult& out) {
   out.polish_cost_before = p.cost_before;
   out.polish_cost_after = p.cost_after;
   out.polish_evaluations = p.evaluations;
+  out.polish_stop = p.stop;
   rescale();
   autocorrelation(out);
 }
@@ -478,7 +478,7 @@ FitResult Fitter::run() {
   const auto t0 = std::chrono::steady_clock::now();
   FitResult out;
   first_pass(out);
-  if (o_.gust_filter) gust_stage(out);
+  if (o_.gust_filter && setup_.start.turbulence_rel > 0.0) gust_stage(out);
   screen_sensitivity();
   collect(refine(), out);
   finish(out);
@@ -487,13 +487,6 @@ FitResult Fitter::run() {
 }
 
 }  // namespace
-
-std::vector<Param> FitResult::not_identifiable() const {
-  std::vector<Param> v;
-  for (const Estimate& e : estimates)
-    if (!e.identifiable) v.push_back(e.param);
-  return v;
-}
 
 FitResult fit(const sim::PlantConfig& start, const LogData& data, const FitOptions& options) {
   if (data.segments.empty()) throw DataError("no segment of raw samples to fit");

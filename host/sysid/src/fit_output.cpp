@@ -36,6 +36,13 @@ std::string quote(const fs::path& p) {
 
 }  // namespace
 
+std::vector<Param> FitResult::not_identifiable() const {
+  std::vector<Param> v;
+  for (const Estimate& e : estimates)
+    if (!e.identifiable) v.push_back(e.param);
+  return v;
+}
+
 std::string fitted_plant_text(std::string_view start_text, const FitResult& r) {
   std::map<std::string, std::pair<double, std::string>> values;  // "table.key" -> value, note
   for (const Estimate& e : r.estimates)
@@ -46,6 +53,11 @@ std::string fitted_plant_text(std::string_view start_text, const FitResult& r) {
   if (r.noise_identifiable)
     values["sensors.load_cell_noise_N"] = {r.noise_N, "# heave sysid: " + fmt("%.6g", r.noise_N) + " +- " +
                                                           fmt("%.2g", r.noise_se_N) + " N, from the plate at rest"};
+  if (r.gust_filter) {  // the filter took these as given: say so beside them
+    const std::string note = "# heave sysid: the fit's gust filter took this from START (--gust-filter), not fitted";
+    values["turbulence.relative_rms"] = {r.fitted.turbulence_rel, note};
+    values["turbulence.correlation_time_s"] = {r.fitted.turbulence_corr_s, note};
+  }
   std::ostringstream out;
   std::istringstream in{std::string(start_text)};
   std::string line, table;
@@ -115,8 +127,9 @@ std::string fit_report(const FitResult& r) {
   if (r.gust_filter) {
     std::snprintf(b, sizeof b,
                   "gust filter: the model flew with the turbulence a Kalman filter estimates from the force "
-                  "(docs/sysid.md §1); polish: cost %.6g -> %.6g in %d model runs\n",
-                  r.polish_cost_before, r.polish_cost_after, r.polish_evaluations);
+                  "(START's level and time, docs/sysid.md §1), so the misfit's end is of prediction errors; "
+                  "polish: cost %.6g -> %.6g in %d model runs, %s\n",
+                  r.polish_cost_before, r.polish_cost_after, r.polish_evaluations, r.polish_stop.c_str());
     o << b;
   }
   if (r.bootstrap_replicas > 0)
@@ -124,7 +137,8 @@ std::string fit_report(const FitResult& r) {
       << " replicas of the runs on the fitted plant refitted from START (the rms of replica - fitted: turbulence, "
          "noise and the fit's other minima; bias = their mean - fitted; docs/sysid.md §3)\n";
   else
-    o << "standard errors: the output-error fit's (the sensors' noise, the misfit's autocorrelation); the plant's "
+    o << "standard errors: the " << (r.gust_filter ? "prediction" : "output")
+      << "-error fit's (the sensors' noise, the misfit's autocorrelation); the plant's "
          "turbulence and another minimum of the fit are not in them (docs/sysid.md §3, §6; heave sysid "
          "--bootstrap N puts them in)\n";
   for (const Correlation& c : r.correlated) {

@@ -1,5 +1,5 @@
 # heave_sysid's units (docs/sysid.md). The recovery test on three perturbed plants (a fit and an 8-replica
-# bootstrap each: 7.4 min with -j2; and a fit from each truth with the gust filter, 30 s each) is
+# bootstrap each: 7.4 min with -j2; and a fit from each truth with the gust filter, 20-30 s each) is
 # labelled `sysid` only, and the ci test preset leaves it out while it fails (docs/sysid.md §6: run it
 # with ctest -L sysid); the model, the log reading and the CLI (an excitation and a fit, 5 s) run
 # with the unit and cli tests.

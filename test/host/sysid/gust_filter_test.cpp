@@ -82,6 +82,15 @@ TEST(GustFilter, StaysWithinItsBoundAndIgnoresNonFiniteInput) {
   EXPECT_TRUE(std::isfinite(g));
 }
 
+TEST(GustFilter, NeverReversesTheLoadsOfAStormyPlant) {
+  sim::PlantConfig c = turbulent();
+  c.turbulence_rel = 0.5;  // 5 sigma would be a factor of -1.5
+  GustFilter f(c, kHeavingMass_kg, kDt);
+  double g = 0.0;
+  for (int i = 0; i < 10000; ++i) g = f.update(1e3, kSlope_N);
+  EXPECT_DOUBLE_EQ(1.0 + g, GustFilter::kMinFactor);
+}
+
 TEST(GustFilter, IsOffForAPlantWithoutTurbulence) {
   sim::PlantConfig c = turbulent();
   c.turbulence_rel = 0.0;

@@ -19,6 +19,7 @@
 #include "heave/common/rig_spec.hpp"
 #include "heave/sim/plant_file.hpp"
 #include "heave/sysid/excite.hpp"
+#include "heave/sysid/gust_filter.hpp"
 
 namespace heave::sysid {
 namespace {
@@ -69,6 +70,42 @@ Misfit misfit(const SegmentModel& m, const sim::PlantConfig& plant, bool gust_fi
   return {rms(r, 0, nf), rms(r, nf, r.size()), rms(force, 0, force.size()), rms(rate, 0, rate.size())};
 }
 
+// The variance of the 10-tick block mean of the force residual, over the blocks the plate moves
+// in, and the lag-1 correlation of neighbouring blocks.
+struct BlockNoise {
+  double variance_N2, lag1;
+};
+BlockNoise block_noise(const Prediction& p) {
+  constexpr std::size_t kFrom = 3000, kBlock = GustFilter::kBlockTicks;
+  double s = 0.0, s2 = 0.0, lag = 0.0, prev = 0.0;
+  int n = 0, pairs = 0;
+  bool have_prev = false;
+  for (std::size_t b = kFrom; b + kBlock < p.raw_force_N.size(); b += kBlock) {
+    double sum = 0.0;
+    bool moving = false;
+    for (std::size_t i = b; i < b + kBlock; ++i) {
+      sum += p.raw_measured_force_N[i] - p.raw_force_N[i];
+      moving = moving || std::abs(p.zdot_mps[i]) > kRestSpeed_mps;
+    }
+    if (!moving) {
+      have_prev = false;
+      continue;
+    }
+    const double mean = sum / kBlock;
+    s += mean;
+    s2 += mean * mean;
+    ++n;
+    if (have_prev) {
+      lag += prev * mean;
+      ++pairs;
+    }
+    prev = mean;
+    have_prev = true;
+  }
+  const double var = s2 / n - (s / n) * (s / n);
+  return {var, lag / pairs / (s2 / n)};
+}
+
 TEST(SegmentModel, ReproducesANoiseFreeLogOfTheSamePlant) {
   const sim::PlantConfig plant = sim::shipped_plant(sim::Wing::Rigid);
   const LogData d = noise_free_log(plant, 12);
@@ -86,6 +123,13 @@ TEST(SegmentModel, ReproducesANoiseFreeLogOfTheSamePlant) {
   // quantisation, which the model's exact angle does not share.
   EXPECT_LT(f.force_N, kForceFloor * f.force_signal_N);
   EXPECT_LT(f.rate_radps, kQuantisationMargin * kRateQuantisation_radps);
+  // The gust filter's observation noise is this floor (gust_filter.hpp, calibrated on this log).
+  const BlockNoise b = block_noise(m.predict(plant));
+  const sim::Plant p(plant);
+  const GustFilter gust(plant, p.heaving_mass_kg(), rig_spec::kTick_s);
+  std::printf("10 ms block mean: %.4g N rms (lag-1 correlation %.2f); the filter assumes %.4g N rms\n",
+              std::sqrt(b.variance_N2), b.lag1, std::sqrt(gust.observation_variance()));
+  EXPECT_NEAR(gust.observation_variance() / b.variance_N2, 1.0, 0.1);
   // Another plant misfits by much more: the residuals feel the parameters.
   sim::PlantConfig other = plant;
   set(other, Param::AddedMass, 1.3 * get(plant, Param::AddedMass));

@@ -1,10 +1,12 @@
 // polish (polish.hpp): BOBYQA over the parameters' logarithms finds a minimum inside its box,
 // stops on the box's edge when the minimum lies beyond it, spends no more than it is given, and
-// never returns a point worse than the start (a diverged model's NaN cost included).
+// never returns a point worse than the start (a diverged model's NaN cost included); one
+// parameter, a start outside the box and an empty box.
 #include "heave/sysid/polish.hpp"
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -54,13 +56,28 @@ TEST(Polish, SpendsAtMostItsBudgetAndNeverReturnsAWorsePoint) {
   const PolishResult r = polish(cost, x, {0.125, 0.125, 0.125}, {8.0, 8.0, 8.0}, 30, 0.1);
   EXPECT_LE(r.evaluations, 30);
   EXPECT_EQ(calls, r.evaluations + 1) << "one more: the start's cost";
-  EXPECT_LE(r.cost_after, r.cost_before);
+  EXPECT_LT(r.cost_after, r.cost_before) << "downhill, past the NaN region's edge";
   EXPECT_LE(x[0], 1.1);
   EXPECT_TRUE(std::isfinite(r.cost_after));
   std::vector<double> y = {1.0, 1.0, 1.0};
   const PolishResult none = polish(cost, y, {0.5, 0.5, 0.5}, {2.0, 2.0, 2.0}, 0, 0.1);
   EXPECT_EQ(none.evaluations, 0);
   EXPECT_EQ(y, (std::vector<double>{1.0, 1.0, 1.0}));
+}
+
+TEST(Polish, MovesOneParameterAndAStartOutsideTheBox) {
+  std::vector<double> x = {1.0};  // BOBYQA needs two: one goes to COBYLA
+  const auto one = [](const std::vector<double>& v) { return std::pow(std::log(v[0] / 1.7), 2); };
+  const PolishResult r = polish(one, x, {0.125}, {8.0}, 200, 0.1);
+  EXPECT_NEAR(x[0], 1.7, 1e-3);
+  EXPECT_EQ(r.stop, "converged");
+  const std::vector<double> target = {1.3, 0.7, 2.1};
+  std::vector<double> y = {20.0, 1.0, 1.0};  // its first parameter beyond the box: it starts on the edge
+  const auto cost = [&](const std::vector<double>& v) { return valley(v, target); };
+  polish(cost, y, {0.125, 0.125, 0.125}, {8.0, 8.0, 8.0}, 400, 0.1);
+  for (std::size_t j = 0; j < y.size(); ++j) EXPECT_NEAR(y[j], target[j], 1e-3 * target[j]) << j;
+  std::vector<double> z = {1.0, 1.0};
+  EXPECT_THROW(polish(cost, z, {1.0, 0.5}, {1.0, 2.0}, 10, 0.1), std::invalid_argument) << "an empty box";
 }
 
 }  // namespace

@@ -111,9 +111,9 @@ void check_recovery(std::uint64_t seed) {
   }
 }
 
-// From a START near the truth (the truth itself) with the gust filter: the turbulence's bias gone
-// (docs/sysid.md §6: without the filter two plants' wake decay comes out 19-28 % short from the truth), every
-// identifiable estimate within 10 %.
+// From a START near the truth (the truth itself) with the gust filter, every identifiable estimate
+// within 10 %: the turbulence's bias gone (docs/sysid.md §6: without the filter two plants' wake
+// decay comes out 19-28 % short from the truth; with it, plant C's is still 14 % short).
 void check_near_start(std::uint64_t seed) {
   const sim::PlantConfig truth = perturbed_plant(seed);
   bool keep = false;

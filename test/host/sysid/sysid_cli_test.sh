@@ -29,6 +29,15 @@ grep -Eq "^gust filter: .*polish: cost [0-9.e+]+ -> [0-9.e+]+ in [0-9]+ model ru
 [ -s gust_fit.png ] || fail "no plot of the gust filter's fit"
 "$heave" simulate --plant gust.toml --preset sine --prescribed --flaps 2 > simulate.out || fail "heave simulate refuses gust.toml"
 
+# A start without turbulence gives the filter nothing to go on: refused, nothing written.
+sed 's/^relative_rms = .*/relative_rms = 0.0/' "$plant" > calm.toml
+set +e
+"$heave" sysid run --plant calm.toml --out calm_fit.toml --gust-filter > calm.out 2>&1; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "--gust-filter with no turbulence: exit $rc, expected 2: $(cat calm.out)"
+grep -q "has no turbulence" calm.out || fail "--gust-filter with no turbulence not explained: $(cat calm.out)"
+[ ! -e calm_fit.toml ] || fail "calm_fit.toml written"
+
 # Standard errors from a bootstrap: replicas of the run on the fitted plant, each refitted.
 "$heave" sysid run --plant "$plant" --out boot.toml --no-plot --bootstrap 2 > boot.out 2>&1 || fail "sysid --bootstrap: $(cat boot.out)"
 grep -q "standard errors: a parametric bootstrap's, 2 replicas" boot.out || fail "bootstrap not reported: $(cat boot.out)"

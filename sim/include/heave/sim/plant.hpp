@@ -162,8 +162,9 @@ class Plant {
   // A fit's estimate of the turbulence (docs/sysid.md §1): a relative change of the pressure loads
   // from the next step on, added to the plant's own turbulence factor (non-finite counts as 0).
   void impose_gust(double relative) noexcept { imposed_gust_ = std::isfinite(relative) ? relative : 0.0; }
-  // The last step's vertical pressure force per unit of relative gust [N]: d(fluid_force_z_N)/d(gust).
-  double gust_force_z_N() const noexcept { return gust_force_z_N_; }
+  // The last step's vertical pressure force per unit of relative gust [N]: d(fluid_force_z_N)/d(gust)
+  // within the step (exact for the rigid plate, whose pressure loads are linear in the factor).
+  double gust_force_z_N() const noexcept { return gust_factor_ != 0.0 ? pressure_z_N_ / gust_factor_ : 0.0; }
   // Chord Reynolds number at the middle of the wetted half-span for a speed at the reference radius.
   double reynolds(double speed_at_reference_mps) const noexcept {
     return std::abs(speed_at_reference_mps) * reynolds_per_mps_;
@@ -236,11 +237,11 @@ class Plant {
   double pitch_mass_kg_ = 0.0;    // plates + added mass, at mid-chord (pitching wing)
   double pitch_drop_mps2_ = 0.0;  // (c/2)(psi'' cos psi - psi'^2 sin psi): mid-chord's fall relative to the LE
   double motor_torque_ = 0.0, friction_torque_ = 0.0;
-  double swirl_ = 0.0, swirl_angle_ = 0.0;   // the water's rotation rate and angle
-  double turb_ = 0.0;                        // OU state, unit variance
-  double imposed_gust_ = 0.0;                // impose_gust's relative change of the pressure loads
-  double gust_force_z_N_ = 0.0;              // the last step's pressure force_z_N / the turbulence factor
-  static constexpr int kTurbulenceHold = 4;  // steps between the turbulence's draws
+  double swirl_ = 0.0, swirl_angle_ = 0.0;         // the water's rotation rate and angle
+  double turb_ = 0.0;                              // OU state, unit variance
+  double imposed_gust_ = 0.0;                      // impose_gust's relative change of the pressure loads
+  double pressure_z_N_ = 0.0, gust_factor_ = 1.0;  // the last step's vertical pressure force and its factor
+  static constexpr int kTurbulenceHold = 4;        // steps between the turbulence's draws
   double ou_dt_ = -1.0, ou_decay_ = 0.0, ou_gain_ = 0.0;
   int ou_held_ = kTurbulenceHold - 1;  // the first step draws
   std::array<std::uint64_t, 4> rng_{};

@@ -47,6 +47,7 @@ struct FitOptions {
   // The turbulence as a process (docs/sysid.md §1, §3): after the first pass the model flies with a
   // Kalman filter's estimate of START's turbulence, and the fit is polished derivative-free (BOBYQA,
   // polish_evaluations model runs within [1/polish_span, polish_span] x START) before the last solves.
+  // Ignored when START has no turbulence (`heave sysid --gust-filter` refuses such a START).
   bool gust_filter = false;
   int polish_evaluations = 400;
   double polish_span = 8.0;
@@ -91,10 +92,12 @@ struct FitResult {
   int residuals = 0, iterations = 0;
   double seconds = 0.0;
   int bootstrap_replicas = 0;  // 0: the standard errors are the output-error fit's
-  // With FitOptions::gust_filter: the polish' robust cost before and after, under the scales it began with.
+  // With FitOptions::gust_filter (and turbulence in START): the polish' robust cost before and
+  // after, under the scales it began with, and why it stopped.
   bool gust_filter = false;
   double polish_cost_before = 0.0, polish_cost_after = 0.0;
   int polish_evaluations = 0;
+  std::string polish_stop;
   std::vector<Param> not_identifiable() const;
 };
 
