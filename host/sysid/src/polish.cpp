@@ -56,18 +56,19 @@ PolishResult polish(const std::function<double(const std::vector<double>&)>& cos
                     const std::vector<double>& lo, const std::vector<double>& hi, int max_evaluations,
                     double initial_step) {
   const auto n = static_cast<unsigned>(x.size());
-  PolishResult out;
-  out.cost_before = cost(x);
-  out.cost_after = out.cost_before;
-  if (n == 0 || max_evaluations <= 0) return out;
+  if (lo.size() != n || hi.size() != n) throw std::invalid_argument("polish: x, lo and hi differ in size");
   std::vector<double> ylo(n), yhi(n), y(n), step(n);
-  for (unsigned j = 0; j < n; ++j) {
+  for (unsigned j = 0; j < n; ++j) {  // the box is checked before the cost is asked anything
     ylo[j] = std::log(lo[j]);
     yhi[j] = std::log(hi[j]);
     if (!(yhi[j] > ylo[j])) throw std::invalid_argument("polish: an empty box (lo >= hi) for a parameter");
     y[j] = std::clamp(std::log(x[j]), ylo[j], yhi[j]);
     step[j] = std::min(initial_step, 0.25 * (yhi[j] - ylo[j]));
   }
+  PolishResult out;
+  out.cost_before = cost(x);
+  out.cost_after = out.cost_before;
+  if (n == 0 || max_evaluations <= 0) return out;
   // BOBYQA (Powell) needs two or more variables; one is polished by COBYLA.
   nlopt::opt opt(n >= 2 ? nlopt::LN_BOBYQA : nlopt::LN_COBYLA, n);
   opt.set_lower_bounds(ylo);

@@ -76,8 +76,15 @@ TEST(Polish, MovesOneParameterAndAStartOutsideTheBox) {
   const auto cost = [&](const std::vector<double>& v) { return valley(v, target); };
   polish(cost, y, {0.125, 0.125, 0.125}, {8.0, 8.0, 8.0}, 400, 0.1);
   for (std::size_t j = 0; j < y.size(); ++j) EXPECT_NEAR(y[j], target[j], 1e-3 * target[j]) << j;
-  std::vector<double> z = {1.0, 1.0};
-  EXPECT_THROW(polish(cost, z, {1.0, 0.5}, {1.0, 2.0}, 10, 0.1), std::invalid_argument) << "an empty box";
+  std::vector<double> z = {1.0, 1.0, 1.0};
+  int asked = 0;
+  const auto counted = [&](const std::vector<double>& v) {
+    ++asked;
+    return valley(v, target);
+  };
+  EXPECT_THROW(polish(counted, z, {1.0, 0.5, 0.5}, {1.0, 2.0, 2.0}, 10, 0.1), std::invalid_argument) << "an empty box";
+  EXPECT_THROW(polish(counted, z, {0.5, 0.5}, {2.0, 2.0}, 10, 0.1), std::invalid_argument) << "a box of two";
+  EXPECT_EQ(asked, 0) << "refused before the cost is asked anything";
 }
 
 }  // namespace
