@@ -38,7 +38,6 @@ class Fitter {
     setup_.step = o.relative_step;
     setup_.huber_delta = o.huber_delta;
     setup_.threads = o.threads;
-    setup_.gust_filter = false;  // the first pass flies without it (gust_stage turns it on)
     for (const Segment& s : data.segments) models_.emplace_back(s);
     for (int k = 0; k < kNumParams; ++k) {
       const ParamInfo& pi = info(static_cast<Param>(k));

@@ -160,9 +160,7 @@ bool SegmentModel::simulate(const sim::PlantConfig& plant, bool gust_filter, std
   c.initial_wing_rate_radps = initial_rate_radps_;
   c.initial_crank_angle_rad = std::asin(std::clamp(z_.front().z_m / c.yoke_radius_m, -1.0, 1.0));
   sim::Plant p(c);
-  sim::PlantConfig filtered = c;
-  if (!gust_filter) filtered.turbulence_rel = 0.0;  // the filter off
-  GustFilter gust(filtered, p.heaving_mass_kg(), kDt);
+  GustFilter gust = gust_filter ? GustFilter(c, p.heaving_mass_kg(), kDt) : GustFilter();
   force.resize(z_.size());
   angle.resize(z_.size());
   // The sample at tick i is what the devices read after the plant's step to that tick's z. The

@@ -39,12 +39,11 @@ double evaluate(unsigned n, const double* y, double* /*grad: the methods here as
 std::string stop_reason(nlopt::result r) {
   switch (r) {
     case nlopt::XTOL_REACHED:
-      return "converged";
-    case nlopt::MAXEVAL_REACHED:
-      return "budget spent";
     case nlopt::FTOL_REACHED:
     case nlopt::SUCCESS:
       return "converged";
+    case nlopt::MAXEVAL_REACHED:
+      return "budget spent";
     default:
       return "stopped (NLopt result " + std::to_string(static_cast<int>(r)) + ")";
   }

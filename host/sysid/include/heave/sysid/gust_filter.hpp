@@ -22,6 +22,7 @@ class GustFilter {
   // Off (update() returns 0) when the plant has no turbulence. heaving_mass_kg: plate + added mass,
   // whose z-ddot quantisation is the force residual's noise.
   GustFilter(const sim::PlantConfig& plant, double heaving_mass_kg, double tick_s);
+  GustFilter() = default;  // off
 
   bool on() const { return on_; }
   // One tick: the force residual (measured minus predicted) [N] and d(force)/dg [N]; the gust for
